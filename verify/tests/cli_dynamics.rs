@@ -106,3 +106,28 @@ fn bench_json_reports_ns_per_call() {
         assert!(ns > 0.0 && ns.is_finite(), "{key}: {ns}");
     }
 }
+
+/// `verify … | head`: a reader that closes the pipe early must not make `verify` panic
+/// (it stops quietly, by SIGPIPE, like other Unix tools). The read end is closed before
+/// the child writes; a child that happens to write first simply succeeds.
+#[cfg(unix)]
+#[test]
+fn closed_stdout_pipe_is_not_a_panic() {
+    use std::os::unix::process::ExitStatusExt;
+    use std::process::{Command, Stdio};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_verify"))
+        .args(["dynamics", "--model", "paper_robot", "--q", "0,0,0"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "verify panicked: {stderr}");
+    assert!(
+        out.status.success() || out.status.signal() == Some(libc::SIGPIPE),
+        "unexpected exit {:?}: {stderr}",
+        out.status
+    );
+}

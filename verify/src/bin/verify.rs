@@ -83,7 +83,22 @@ fn err(s: impl Into<String>) -> Box<dyn std::error::Error> {
     Box::new(CliError(s.into()))
 }
 
+/// Restores the default `SIGPIPE` action, so that `verify … | head` ends quietly when
+/// the reader closes the pipe, as other Unix tools do, instead of panicking in `println!`.
+/// (The Rust runtime ignores `SIGPIPE`, turning a closed pipe into a write error.)
+/// Certificates are renamed into place atomically, so being stopped this way never
+/// leaves a partial certificate.
+fn restore_sigpipe() {
+    #[cfg(unix)]
+    // SAFETY: `signal` with `SIG_DFL` only changes the disposition of SIGPIPE; it is
+    // called before any other thread exists.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 fn main() -> ExitCode {
+    restore_sigpipe();
     match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
