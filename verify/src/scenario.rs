@@ -12,7 +12,9 @@
 //! observer_surface = "derivative"  # derivative | as-printed (FASMDOB (9))
 //! acceleration = "plant"      # plant | estimated (q̈ fed to FASMDOB; estimated needs sampled mode)
 //!
-//! [gains.surface]             # overrides of Table 2 (any field of NftsmGains)
+//! [gains]
+//! file = "../gains/synthesized_60s.toml"   # optional gain file (relative to this file)
+//! [gains.surface]             # overrides of the gain file, or of Table 2 without one
 //! big_b1 = 0.1                # a number applies to every coordinate
 //!
 //! [initial]
@@ -33,6 +35,11 @@
 //! ```
 //!
 //! Every table rejects unknown keys; errors name the file, the field and the value.
+//! `gains.file` is a gain file in the format of [`crate::gains_file`] (what `verify
+//! synthesize` writes and `verify check` reads); a relative path is taken from the
+//! scenario file's directory (from the working directory for `--gains` and `--set`), and
+//! it is stored as an absolute path, so the scenario copy written next to the results
+//! still names it. The `[gains.*]` tables then override single fields of that file.
 //! Gains not given are Table 2 (observer, surface, reaching law) or the documented
 //! defaults of the baselines ([`FtcGains::default_choice`],
 //! [`FxtntsmcGains::paper_like`], [`DEFAULT_FTDOB_BOUND`]).
@@ -80,6 +87,15 @@ pub enum ScenarioError {
         /// The parser's message.
         message: String,
     },
+    /// `gains.file` could not be loaded.
+    #[error("{file}: gains.file: {source}")]
+    GainFile {
+        /// Scenario file name.
+        file: String,
+        /// Why the gain file was rejected (names the gain file, section, field, value).
+        #[source]
+        source: crate::gains_file::GainFileError,
+    },
     /// A value is out of range or inconsistent.
     #[error("{file}: {field} = {value}: {message}")]
     Invalid {
@@ -113,6 +129,7 @@ impl ScenarioError {
     pub fn field(&self) -> Option<&str> {
         match self {
             ScenarioError::Invalid { field, .. } => Some(field),
+            ScenarioError::GainFile { .. } => Some("gains.file"),
             _ => None,
         }
     }
@@ -519,6 +536,10 @@ overrides! {
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GainsSpec {
+    /// Gain file for the observer, surface and reaching law (module docs); the tables
+    /// below override its fields.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub file: Option<PathBuf>,
     /// FASMDOB.
     #[serde(default, skip_serializing_if = "ObserverOverrides::is_empty")]
     pub observer: ObserverOverrides,
@@ -873,6 +894,11 @@ impl Scenario {
         let mut sc = Self::from_toml_with(&text, &file, sets)?;
         if sc.name.is_none() {
             sc.name = path.file_stem().map(|s| s.to_string_lossy().into_owned());
+        }
+        if let Some(g) = &sc.gains.file {
+            // Relative to the scenario file; `--gains` paths arrive absolute already.
+            let dir = path.parent().unwrap_or(Path::new(""));
+            sc.gains.file = Some(absolute(&dir.join(g)));
         }
         Ok(sc)
     }
@@ -1293,7 +1319,15 @@ impl<const N: usize> ResolvedGains<N> {
     /// Defaults with the scenario's overrides.
     pub fn resolve(sc: &Scenario, file: &str) -> Result<Self, ScenarioError> {
         let g = &sc.gains;
-        let mut paper = default_gains::<N>();
+        let mut paper = match &g.file {
+            Some(path) => crate::gains_file::load::<N>(path, &sc.model).map_err(|source| {
+                ScenarioError::GainFile {
+                    file: file.to_string(),
+                    source,
+                }
+            })?,
+            None => default_gains::<N>(),
+        };
         g.observer.apply(file, &mut paper.observer)?;
         g.surface.apply(file, &mut paper.surface)?;
         g.reaching.apply(file, &mut paper.reaching)?;
@@ -1693,6 +1727,9 @@ pub struct SimulateArgs {
     /// Scenario name (output file stem).
     #[arg(long)]
     pub name: Option<String>,
+    /// Gain file (observer, surface, reaching law), e.g. from `verify synthesize`.
+    #[arg(long, value_name = "FILE")]
+    pub gains: Option<PathBuf>,
     /// Model.
     #[arg(long)]
     pub model: Option<String>,
@@ -1746,6 +1783,12 @@ pub struct SimulateArgs {
     pub json: bool,
 }
 
+/// `p` made absolute against the working directory (unchanged if that fails, e.g. for an
+/// empty path; loading then reports the path as given).
+fn absolute(p: &Path) -> PathBuf {
+    std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf())
+}
+
 fn toml_list(v: &[f64]) -> String {
     let parts: Vec<String> = v.iter().map(|x| format!("{x:?}")).collect();
     format!("[{}]", parts.join(", "))
@@ -1755,12 +1798,16 @@ impl SimulateArgs {
     /// The flags as `--set` overrides (flags win over `--set`, which wins over the file).
     fn sets(&self) -> Vec<String> {
         let mut s = self.set.clone();
-        let q = |v: &str| format!("\"{v}\"");
+        let q = |v: &str| toml::Value::String(v.to_string()).to_string();
         if let Some(v) = &self.name {
             s.push(format!("name={}", q(v)));
         }
         if let Some(v) = &self.model {
             s.push(format!("model={}", q(v)));
+        }
+        if let Some(p) = &self.gains {
+            let p = absolute(p).display().to_string();
+            s.push(format!("gains.file={}", toml::Value::String(p)));
         }
         if let Some(v) = &self.law {
             s.push(format!("controller.law={}", q(v)));

@@ -167,3 +167,68 @@ fn scenario_runs_every_law_and_observer_briefly() {
         run.stats
     );
 }
+
+/// `gains.file` loads a gain file relative to the scenario file, `[gains.*]` tables
+/// override its fields, and a bad gain file is an error that names `gains.file` and the
+/// gain file's own field.
+#[test]
+fn gain_file_in_a_scenario() {
+    use fxt_verify::gains_file;
+    use fxt_verify::scenario::ResolvedGains;
+    let gains_path = Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/gains/synthesized_60s.toml"
+    ));
+    let want = gains_file::load::<3>(gains_path, "paper_robot").unwrap();
+    assert_ne!(
+        want,
+        scenario::default_gains::<3>(),
+        "the file differs from Table 2"
+    );
+
+    let path = scenarios_dir().join("case1_synthesized.toml");
+    let sc = Scenario::load(&path).unwrap();
+    let stored = sc.gains.file.clone().unwrap();
+    assert!(stored.is_absolute(), "{}", stored.display());
+    assert_eq!(
+        std::fs::canonicalize(&stored).unwrap(),
+        std::fs::canonicalize(gains_path).unwrap()
+    );
+    let got = ResolvedGains::<3>::resolve(&sc, "case1_synthesized.toml").unwrap();
+    assert_eq!(got.paper, want);
+
+    // An override applies on top of the file.
+    let sc = Scenario::load_with(&path, &["gains.surface.big_b1=0.05".into()]).unwrap();
+    let got = ResolvedGains::<3>::resolve(&sc, "x").unwrap();
+    assert_eq!(got.paper.surface.big_b1, [0.05; 3]);
+    assert_eq!(got.paper.observer, want.observer);
+
+    // A missing file and a malformed one.
+    let dir = std::env::temp_dir().join(format!("fxt-scenario-gains-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let sc_path = dir.join("s.toml");
+    std::fs::write(&sc_path, "[gains]\nfile = \"nope.toml\"\n").unwrap();
+    let sc = Scenario::load(&sc_path).unwrap();
+    let e = ResolvedGains::<3>::resolve(&sc, "s.toml").unwrap_err();
+    assert_eq!(e.field(), Some("gains.file"));
+    let msg = e.to_string();
+    assert!(
+        msg.contains("s.toml: gains.file") && msg.contains("nope.toml"),
+        "{msg}"
+    );
+
+    let text = std::fs::read_to_string(gains_path)
+        .unwrap()
+        .replace("zeta = 15.0", "zeta = \"fast\"");
+    std::fs::write(dir.join("bad.toml"), text).unwrap();
+    std::fs::write(&sc_path, "[gains]\nfile = \"bad.toml\"\n").unwrap();
+    let sc = Scenario::load(&sc_path).unwrap();
+    let msg = ResolvedGains::<3>::resolve(&sc, "s.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        msg.contains("bad.toml") && msg.contains("zeta") && msg.contains("fast"),
+        "{msg}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
