@@ -94,7 +94,7 @@ pub enum ScenarioError {
         file: String,
         /// Why the gain file was rejected (names the gain file, section, field, value).
         #[source]
-        source: crate::gains_file::GainFileError,
+        source: Box<crate::gains_file::GainFileError>,
     },
     /// A value is out of range or inconsistent.
     #[error("{file}: {field} = {value}: {message}")]
@@ -1323,7 +1323,7 @@ impl<const N: usize> ResolvedGains<N> {
             Some(path) => crate::gains_file::load::<N>(path, &sc.model).map_err(|source| {
                 ScenarioError::GainFile {
                     file: file.to_string(),
-                    source,
+                    source: Box::new(source),
                 }
             })?,
             None => default_gains::<N>(),

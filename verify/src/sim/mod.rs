@@ -396,6 +396,16 @@ where
         }
     }
 
+    /// The run's output, ending in state `y`.
+    fn finish<X>(self, stats: RunStats, y: &SimState<N, X>) -> SimOutput<N> {
+        SimOutput {
+            metrics: self.acc.finish(),
+            records: self.records,
+            stats,
+            final_state: (y.q, y.qd),
+        }
+    }
+
     /// Observes the sample `(t, q, q̇, x)` with applied torque `τ` and plant `q̈`,
     /// weighted by the following step `w`.
     #[inline]
@@ -549,73 +559,339 @@ where
                 ));
             }
             match cfg.integrator {
-                Integrator::Rk4 { dt } => continuous_rk4(cl, init, cfg, dt)?,
-                Integrator::Dopri5(o) => continuous_dopri5(cl, init, cfg, &o)?,
+                Integrator::Rk4 { dt } => cl.continuous_rk4(init, cfg, dt)?,
+                Integrator::Dopri5(o) => cl.continuous_dopri5(init, cfg, &o)?,
             }
         }
-        ControlMode::Sampled { rate_hz } => sampled(cl, init, cfg, rate_hz)?,
+        ControlMode::Sampled { rate_hz } => cl.sampled(init, cfg, rate_hz)?,
     };
     out.stats.wall_time = start.elapsed();
     Ok(out)
 }
 
-/// Controller torque, plant acceleration and controller-state derivative at `(t, y)`.
-#[inline]
-fn closed_loop_rhs<const N: usize, P, NM, C, R, D>(
-    cl: &ClosedLoop<'_, P, NM, C, R, D>,
-    sig: &mut Signals<N>,
-    t: f64,
-    y: &SimState<N, C::State>,
-) -> Result<(SimState<N, C::State>, Stage<N>), SimError>
+/// The integration loops, with the bounds of [`simulate`] stated once.
+impl<const N: usize, P, NM, C, R, D> ClosedLoop<'_, P, NM, C, R, D>
 where
     P: Dynamics<N>,
+    NM: Dynamics<N>,
     C: Controller<N>,
     R: Fn(f64) -> Reference<N>,
     D: Fn(f64) -> [f64; N],
 {
-    let m = Measurement {
-        t,
-        q: y.q,
-        qd: y.qd,
-    };
-    let (r, d) = sig.at(t, cl.reference, cl.disturbance);
-    let tau = cl
-        .controller
-        .torque(&m, &r, &y.x)
-        .map_err(|source| SimError::Control {
-            at: StateReport::boxed(t, &y.q, &y.qd, None),
-            source,
-        })?;
-    let mut u = [0.0; N];
-    for i in 0..N {
-        u[i] = tau[i] + d[i];
+    /// The controller's torque at `m` (a failure is reported with the state).
+    #[inline]
+    fn torque(
+        &self,
+        m: &Measurement<N>,
+        r: &Reference<N>,
+        x: &C::State,
+    ) -> Result<[f64; N], SimError> {
+        self.controller
+            .torque(m, r, x)
+            .map_err(|source| SimError::Control {
+                at: StateReport::boxed(m.t, &m.q, &m.qd, None),
+                source,
+            })
     }
-    let qdd = cl
-        .plant
-        .forward_dynamics(&y.q, &y.qd, &u)
-        .map_err(|source| SimError::PlantSingular {
-            at: StateReport::boxed(t, &y.q, &y.qd, Some(&tau)),
-            source,
-        })?;
-    let dx = cl
-        .controller
-        .state_derivative(&m, &r, &y.x, &tau, &qdd)
-        .map_err(|source| SimError::Control {
-            at: StateReport::boxed(t, &y.q, &y.qd, Some(&tau)),
-            source,
-        })?;
-    Ok((
-        SimState {
-            q: y.qd,
-            qd: qdd,
-            x: dx,
-        },
-        Stage {
-            reference: r,
-            tau,
-            qdd,
-        },
-    ))
+
+    /// The plant's `q̈` under `τ + d` (a singular plant is reported with the state).
+    #[inline]
+    fn plant_acceleration(
+        &self,
+        t: f64,
+        q: &[f64; N],
+        qd: &[f64; N],
+        tau: &[f64; N],
+        d: &[f64; N],
+    ) -> Result<[f64; N], SimError> {
+        let u: [f64; N] = core::array::from_fn(|i| tau[i] + d[i]);
+        self.plant
+            .forward_dynamics(q, qd, &u)
+            .map_err(|source| SimError::PlantSingular {
+                at: StateReport::boxed(t, q, qd, Some(tau)),
+                source,
+            })
+    }
+
+    /// Controller torque, plant acceleration and controller-state derivative at `(t, y)`.
+    #[inline]
+    fn rhs(
+        &self,
+        sig: &mut Signals<N>,
+        t: f64,
+        y: &SimState<N, C::State>,
+    ) -> Result<(SimState<N, C::State>, Stage<N>), SimError> {
+        let m = Measurement {
+            t,
+            q: y.q,
+            qd: y.qd,
+        };
+        let (r, d) = sig.at(t, self.reference, self.disturbance);
+        let tau = self.torque(&m, &r, &y.x)?;
+        let qdd = self.plant_acceleration(t, &y.q, &y.qd, &tau, &d)?;
+        let dx = self
+            .controller
+            .state_derivative(&m, &r, &y.x, &tau, &qdd)
+            .map_err(|source| SimError::Control {
+                at: StateReport::boxed(t, &y.q, &y.qd, Some(&tau)),
+                source,
+            })?;
+        Ok((
+            SimState {
+                q: y.qd,
+                qd: qdd,
+                x: dx,
+            },
+            Stage {
+                reference: r,
+                tau,
+                qdd,
+            },
+        ))
+    }
+
+    fn continuous_rk4(
+        &self,
+        init: &InitialState<N>,
+        cfg: &SimConfig,
+        dt: f64,
+    ) -> Result<SimOutput<N>, SimError> {
+        let mut mon = Monitor::new(self, cfg);
+        let mut y = initial_sim_state(self.controller, init, &(self.reference)(0.0));
+        let steps = (cfg.duration / dt).round().max(1.0) as usize;
+        let mut evals = 0usize;
+        let mut sig = Signals::new();
+        for k in 0..steps {
+            let t = k as f64 * dt;
+            let t_next = (k + 1) as f64 * dt;
+            // h = t_next − t is exact, so stage 4 lands on the next grid time exactly.
+            let h = t_next - t;
+            let (k1, st) = self.rhs(&mut sig, t, &y)?;
+            mon.sample(t, &y.q, &y.qd, &y.x, &st, h)?;
+            let mut f = |t: f64, y: &SimState<N, C::State>| {
+                evals += 1;
+                self.rhs(&mut sig, t, y).map(|(dy, _)| dy)
+            };
+            y = rk4_step(&mut f, t, &y, &k1, h)?;
+            mon.check(t_next, &y.q, &y.qd, Some(&y.x))?;
+        }
+        let t_end = steps as f64 * dt;
+        let (_, st) = self.rhs(&mut sig, t_end, &y)?;
+        mon.sample(t_end, &y.q, &y.qd, &y.x, &st, 0.0)?;
+        Ok(mon.finish(
+            RunStats {
+                steps,
+                rhs_evaluations: evals + steps + 1,
+                ..RunStats::default()
+            },
+            &y,
+        ))
+    }
+
+    fn continuous_dopri5(
+        &self,
+        init: &InitialState<N>,
+        cfg: &SimConfig,
+        o: &Dopri5Options,
+    ) -> Result<SimOutput<N>, SimError> {
+        let mut mon = Monitor::new(self, cfg);
+        let mut y = initial_sim_state(self.controller, init, &(self.reference)(0.0));
+        let t_end = cfg.duration;
+        let evals = Cell::new(0usize);
+        // Side outputs (reference, τ, q̈) of the most recent right-hand-side evaluation:
+        // after a trial step that is the FSAL stage at (t + h, y₅).
+        let last: Cell<Option<Stage<N>>> = Cell::new(None);
+        let mut sig = Signals::new();
+        let (mut k1, mut st) = self.rhs(&mut sig, 0.0, &y)?;
+        let mut f = |t: f64, y: &SimState<N, C::State>| {
+            evals.set(evals.get() + 1);
+            self.rhs(&mut sig, t, y).map(|(dy, st)| {
+                last.set(Some(st));
+                dy
+            })
+        };
+        let mut t = 0.0;
+        let mut h = o.h_init.min(o.h_max);
+        let mut err_prev = 1.0;
+        let mut stats = Dopri5Stats::default();
+        while t < t_end * (1.0 - 1e-12) {
+            let remaining = t_end - t;
+            let at_min = h <= o.h_min;
+            let step = if h >= remaining {
+                remaining
+            } else {
+                h.max(o.h_min).min(remaining)
+            };
+            match dopri5_trial(&mut f, t, &y, &k1, step, o) {
+                Ok(trial) if trial.err <= 1.0 || step <= o.h_min || remaining <= o.h_min => {
+                    if trial.err > 1.0 {
+                        stats.forced += 1;
+                    }
+                    mon.sample(t, &y.q, &y.qd, &y.x, &st, step)?;
+                    let Some(next) = last.take() else {
+                        return Err(SimError::Config("internal: FSAL stage missing".into()));
+                    };
+                    t = if step == remaining { t_end } else { t + step };
+                    y = trial.y;
+                    k1 = trial.k7;
+                    st = next;
+                    mon.check(t, &y.q, &y.qd, Some(&y.x))?;
+                    stats.accepted += 1;
+                    h = next_step(step, trial.err.clamp(1e-10, 1.0), err_prev, true).min(o.h_max);
+                    if trial.err > 1.0 {
+                        h = o.h_min;
+                    }
+                    err_prev = trial.err.max(1e-4);
+                }
+                Ok(trial) => {
+                    stats.rejected += 1;
+                    h = next_step(step, trial.err, err_prev, false).max(o.h_min);
+                }
+                // A failing stage inside a trial step: retry smaller unless already at h_min.
+                Err(e) if !at_min && step > o.h_min && matches!(e, SimError::Control { .. }) => {
+                    stats.rejected += 1;
+                    h = (0.2 * step).max(o.h_min);
+                }
+                Err(e) => return Err(e),
+            }
+        }
+        mon.sample(t, &y.q, &y.qd, &y.x, &st, 0.0)?;
+        Ok(mon.finish(
+            RunStats {
+                steps: stats.accepted,
+                rejected: stats.rejected,
+                forced: stats.forced,
+                rhs_evaluations: evals.get() + 1,
+                ..RunStats::default()
+            },
+            &y,
+        ))
+    }
+
+    fn sampled(
+        &self,
+        init: &InitialState<N>,
+        cfg: &SimConfig,
+        rate_hz: f64,
+    ) -> Result<SimOutput<N>, SimError> {
+        let ctrl = self.controller;
+        let mut mon = Monitor::new(self, cfg);
+        let ts = 1.0 / rate_hz;
+        let samples = (cfg.duration * rate_hz).round().max(1.0) as usize;
+        let source = ctrl.acceleration_source();
+        let mut estimator = match source {
+            Some(AccelerationSource::Estimated { cutoff_hz }) => Some(
+                AccelerationEstimator::<N>::new(cutoff_hz)
+                    .map_err(|e| SimError::Config(format!("acceleration estimator: {e}")))?,
+            ),
+            _ => None,
+        };
+        let mut y = initial_sim_state(ctrl, init, &(self.reference)(0.0));
+        let evals = Cell::new(0usize);
+        let mut stats = RunStats::default();
+        let mut dopri = Dopri5Stats::default();
+        let mut h_adapt = match cfg.integrator {
+            Integrator::Dopri5(o) => o.h_init.min(o.h_max),
+            Integrator::Rk4 { dt } => dt,
+        };
+        for k in 0..=samples {
+            let t = k as f64 * ts;
+            let m = Measurement {
+                t,
+                q: y.q,
+                qd: y.qd,
+            };
+            let r = (self.reference)(t);
+            let d = (self.disturbance)(t);
+            let tau = self.torque(&m, &r, &y.x)?;
+            let qdd_plant = self.plant_acceleration(t, &y.q, &y.qd, &tau, &d)?;
+            let st = Stage {
+                reference: r,
+                tau,
+                qdd: qdd_plant,
+            };
+            let w = if k == samples { 0.0 } else { ts };
+            mon.sample(t, &y.q, &y.qd, &y.x, &st, w)?;
+            if k == samples {
+                break;
+            }
+            let qdd_obs = match (&mut estimator, source) {
+                (Some(est), _) => est.update(&y.qd, ts),
+                (None, Some(AccelerationSource::Plant)) => qdd_plant,
+                _ => [0.0; N],
+            };
+            ctrl.euler_update(&m, &r, &mut y.x, &tau, &qdd_obs, ts)
+                .map_err(|source| SimError::Control {
+                    at: StateReport::boxed(t, &y.q, &y.qd, Some(&tau)),
+                    source,
+                })?;
+            // Plant alone over [t, t + ts] with τ held.
+            let mut f = |t: f64, p: &SimState<N, NoState>| {
+                evals.set(evals.get() + 1);
+                let d = (self.disturbance)(t);
+                self.plant_acceleration(t, &p.q, &p.qd, &tau, &d)
+                    .map(|qdd| SimState {
+                        q: p.qd,
+                        qd: qdd,
+                        x: NoState,
+                    })
+            };
+            let mut p = SimState {
+                q: y.q,
+                qd: y.qd,
+                x: NoState,
+            };
+            match cfg.integrator {
+                Integrator::Rk4 { dt } => {
+                    let n = (ts / dt).round() as usize;
+                    for j in 0..n {
+                        let tj = t + j as f64 * dt;
+                        let k1 = f(tj, &p)?;
+                        p = rk4_step(&mut f, tj, &p, &k1, dt)?;
+                        stats.steps += 1;
+                    }
+                }
+                Integrator::Dopri5(o) => {
+                    let t1 = (k + 1) as f64 * ts;
+                    let mut tt = t;
+                    let mut k1 = f(tt, &p)?;
+                    let mut err_prev = 1.0;
+                    while tt < t1 - 1e-12 * ts {
+                        let step = h_adapt.max(o.h_min).min(t1 - tt);
+                        let trial = dopri5_trial(&mut f, tt, &p, &k1, step, &o)?;
+                        if trial.err <= 1.0 || step <= o.h_min {
+                            if trial.err > 1.0 {
+                                dopri.forced += 1;
+                            }
+                            tt = if step >= t1 - tt { t1 } else { tt + step };
+                            p = trial.y;
+                            k1 = trial.k7;
+                            dopri.accepted += 1;
+                            // Keep the controller's step for the next interval unless the
+                            // interval end truncated it.
+                            if step == h_adapt.max(o.h_min) || trial.err > 0.5 {
+                                h_adapt = next_step(step, trial.err.max(1e-10), err_prev, true)
+                                    .min(o.h_max);
+                            }
+                            err_prev = trial.err.max(1e-4);
+                        } else {
+                            dopri.rejected += 1;
+                            h_adapt = next_step(step, trial.err, err_prev, false).max(o.h_min);
+                        }
+                    }
+                    stats.steps = dopri.accepted;
+                }
+            }
+            y.q = p.q;
+            y.qd = p.qd;
+            mon.check((k + 1) as f64 * ts, &y.q, &y.qd, Some(&y.x))?;
+            stats.control_samples += 1;
+        }
+        stats.rejected = dopri.rejected;
+        stats.forced = dopri.forced;
+        stats.rhs_evaluations = evals.get();
+        Ok(mon.finish(stats, &y))
+    }
 }
 
 fn initial_sim_state<const N: usize, C: Controller<N>>(
@@ -633,295 +909,4 @@ fn initial_sim_state<const N: usize, C: Controller<N>>(
         qd: init.qd,
         x: ctrl.initial_state(&m0, r0),
     }
-}
-
-fn continuous_rk4<const N: usize, P, NM, C, R, D>(
-    cl: &ClosedLoop<'_, P, NM, C, R, D>,
-    init: &InitialState<N>,
-    cfg: &SimConfig,
-    dt: f64,
-) -> Result<SimOutput<N>, SimError>
-where
-    P: Dynamics<N>,
-    NM: Dynamics<N>,
-    C: Controller<N>,
-    R: Fn(f64) -> Reference<N>,
-    D: Fn(f64) -> [f64; N],
-{
-    let mut mon = Monitor::new(cl, cfg);
-    let mut y = initial_sim_state(cl.controller, init, &(cl.reference)(0.0));
-    let steps = (cfg.duration / dt).round().max(1.0) as usize;
-    let mut evals = 0usize;
-    let mut sig = Signals::new();
-    for k in 0..steps {
-        let t = k as f64 * dt;
-        let t_next = (k + 1) as f64 * dt;
-        // h = t_next − t is exact, so stage 4 lands on the next grid time exactly.
-        let h = t_next - t;
-        let (k1, st) = closed_loop_rhs(cl, &mut sig, t, &y)?;
-        mon.sample(t, &y.q, &y.qd, &y.x, &st, h)?;
-        let mut f = |t: f64, y: &SimState<N, C::State>| {
-            evals += 1;
-            closed_loop_rhs(cl, &mut sig, t, y).map(|(dy, _)| dy)
-        };
-        y = rk4_step(&mut f, t, &y, &k1, h)?;
-        mon.check(t_next, &y.q, &y.qd, Some(&y.x))?;
-    }
-    let t_end = steps as f64 * dt;
-    let (_, st) = closed_loop_rhs(cl, &mut sig, t_end, &y)?;
-    mon.sample(t_end, &y.q, &y.qd, &y.x, &st, 0.0)?;
-    Ok(SimOutput {
-        metrics: mon.acc.finish(),
-        records: mon.records,
-        stats: RunStats {
-            steps,
-            rhs_evaluations: evals + steps + 1,
-            ..RunStats::default()
-        },
-        final_state: (y.q, y.qd),
-    })
-}
-
-fn continuous_dopri5<const N: usize, P, NM, C, R, D>(
-    cl: &ClosedLoop<'_, P, NM, C, R, D>,
-    init: &InitialState<N>,
-    cfg: &SimConfig,
-    o: &Dopri5Options,
-) -> Result<SimOutput<N>, SimError>
-where
-    P: Dynamics<N>,
-    NM: Dynamics<N>,
-    C: Controller<N>,
-    R: Fn(f64) -> Reference<N>,
-    D: Fn(f64) -> [f64; N],
-{
-    let mut mon = Monitor::new(cl, cfg);
-    let mut y = initial_sim_state(cl.controller, init, &(cl.reference)(0.0));
-    let t_end = cfg.duration;
-    let evals = Cell::new(0usize);
-    // Side outputs (reference, τ, q̈) of the most recent right-hand-side evaluation:
-    // after a trial step that is the FSAL stage at (t + h, y₅).
-    let last: Cell<Option<Stage<N>>> = Cell::new(None);
-    let mut sig = Signals::new();
-    let (mut k1, mut st) = closed_loop_rhs(cl, &mut sig, 0.0, &y)?;
-    let mut f = |t: f64, y: &SimState<N, C::State>| {
-        evals.set(evals.get() + 1);
-        closed_loop_rhs(cl, &mut sig, t, y).map(|(dy, st)| {
-            last.set(Some(st));
-            dy
-        })
-    };
-    let mut t = 0.0;
-    let mut h = o.h_init.min(o.h_max);
-    let mut err_prev = 1.0;
-    let mut stats = Dopri5Stats::default();
-    while t < t_end * (1.0 - 1e-12) {
-        let remaining = t_end - t;
-        let at_min = h <= o.h_min;
-        let step = if h >= remaining {
-            remaining
-        } else {
-            h.max(o.h_min).min(remaining)
-        };
-        match dopri5_trial(&mut f, t, &y, &k1, step, o) {
-            Ok(trial) if trial.err <= 1.0 || step <= o.h_min || remaining <= o.h_min => {
-                if trial.err > 1.0 {
-                    stats.forced += 1;
-                }
-                mon.sample(t, &y.q, &y.qd, &y.x, &st, step)?;
-                let Some(next) = last.take() else {
-                    return Err(SimError::Config("internal: FSAL stage missing".into()));
-                };
-                t = if step == remaining { t_end } else { t + step };
-                y = trial.y;
-                k1 = trial.k7;
-                st = next;
-                mon.check(t, &y.q, &y.qd, Some(&y.x))?;
-                stats.accepted += 1;
-                h = next_step(step, trial.err.clamp(1e-10, 1.0), err_prev, true).min(o.h_max);
-                if trial.err > 1.0 {
-                    h = o.h_min;
-                }
-                err_prev = trial.err.max(1e-4);
-            }
-            Ok(trial) => {
-                stats.rejected += 1;
-                h = next_step(step, trial.err, err_prev, false).max(o.h_min);
-            }
-            // A failing stage inside a trial step: retry smaller unless already at h_min.
-            Err(e) if !at_min && step > o.h_min && matches!(e, SimError::Control { .. }) => {
-                stats.rejected += 1;
-                h = (0.2 * step).max(o.h_min);
-            }
-            Err(e) => return Err(e),
-        }
-    }
-    mon.sample(t, &y.q, &y.qd, &y.x, &st, 0.0)?;
-    Ok(SimOutput {
-        metrics: mon.acc.finish(),
-        records: mon.records,
-        stats: RunStats {
-            steps: stats.accepted,
-            rejected: stats.rejected,
-            forced: stats.forced,
-            rhs_evaluations: evals.get() + 1,
-            ..RunStats::default()
-        },
-        final_state: (y.q, y.qd),
-    })
-}
-
-fn sampled<const N: usize, P, NM, C, R, D>(
-    cl: &ClosedLoop<'_, P, NM, C, R, D>,
-    init: &InitialState<N>,
-    cfg: &SimConfig,
-    rate_hz: f64,
-) -> Result<SimOutput<N>, SimError>
-where
-    P: Dynamics<N>,
-    NM: Dynamics<N>,
-    C: Controller<N>,
-    R: Fn(f64) -> Reference<N>,
-    D: Fn(f64) -> [f64; N],
-{
-    let ctrl = cl.controller;
-    let mut mon = Monitor::new(cl, cfg);
-    let ts = 1.0 / rate_hz;
-    let samples = (cfg.duration * rate_hz).round().max(1.0) as usize;
-    let source = ctrl.acceleration_source();
-    let mut estimator = match source {
-        Some(AccelerationSource::Estimated { cutoff_hz }) => Some(
-            AccelerationEstimator::<N>::new(cutoff_hz)
-                .map_err(|e| SimError::Config(format!("acceleration estimator: {e}")))?,
-        ),
-        _ => None,
-    };
-    let mut y = initial_sim_state(ctrl, init, &(cl.reference)(0.0));
-    let evals = Cell::new(0usize);
-    let mut stats = RunStats::default();
-    let mut dopri = Dopri5Stats::default();
-    let mut h_adapt = match cfg.integrator {
-        Integrator::Dopri5(o) => o.h_init.min(o.h_max),
-        Integrator::Rk4 { dt } => dt,
-    };
-    for k in 0..=samples {
-        let t = k as f64 * ts;
-        let m = Measurement {
-            t,
-            q: y.q,
-            qd: y.qd,
-        };
-        let r = (cl.reference)(t);
-        let d = (cl.disturbance)(t);
-        let tau = ctrl
-            .torque(&m, &r, &y.x)
-            .map_err(|source| SimError::Control {
-                at: StateReport::boxed(t, &y.q, &y.qd, None),
-                source,
-            })?;
-        let u: [f64; N] = core::array::from_fn(|i| tau[i] + d[i]);
-        let qdd_plant = cl
-            .plant
-            .forward_dynamics(&y.q, &y.qd, &u)
-            .map_err(|source| SimError::PlantSingular {
-                at: StateReport::boxed(t, &y.q, &y.qd, Some(&tau)),
-                source,
-            })?;
-        let st = Stage {
-            reference: r,
-            tau,
-            qdd: qdd_plant,
-        };
-        let w = if k == samples { 0.0 } else { ts };
-        mon.sample(t, &y.q, &y.qd, &y.x, &st, w)?;
-        if k == samples {
-            break;
-        }
-        let qdd_obs = match (&mut estimator, source) {
-            (Some(est), _) => est.update(&y.qd, ts),
-            (None, Some(AccelerationSource::Plant)) => qdd_plant,
-            _ => [0.0; N],
-        };
-        ctrl.euler_update(&m, &r, &mut y.x, &tau, &qdd_obs, ts)
-            .map_err(|source| SimError::Control {
-                at: StateReport::boxed(t, &y.q, &y.qd, Some(&tau)),
-                source,
-            })?;
-        // Plant alone over [t, t + ts] with τ held.
-        let mut f = |t: f64, p: &SimState<N, NoState>| {
-            evals.set(evals.get() + 1);
-            let d = (cl.disturbance)(t);
-            let u: [f64; N] = core::array::from_fn(|i| tau[i] + d[i]);
-            cl.plant
-                .forward_dynamics(&p.q, &p.qd, &u)
-                .map(|qdd| SimState {
-                    q: p.qd,
-                    qd: qdd,
-                    x: NoState,
-                })
-                .map_err(|source| SimError::PlantSingular {
-                    at: StateReport::boxed(t, &p.q, &p.qd, Some(&tau)),
-                    source,
-                })
-        };
-        let mut p = SimState {
-            q: y.q,
-            qd: y.qd,
-            x: NoState,
-        };
-        match cfg.integrator {
-            Integrator::Rk4 { dt } => {
-                let n = (ts / dt).round() as usize;
-                for j in 0..n {
-                    let tj = t + j as f64 * dt;
-                    let k1 = f(tj, &p)?;
-                    p = rk4_step(&mut f, tj, &p, &k1, dt)?;
-                    stats.steps += 1;
-                }
-            }
-            Integrator::Dopri5(o) => {
-                let t1 = (k + 1) as f64 * ts;
-                let mut tt = t;
-                let mut k1 = f(tt, &p)?;
-                let mut err_prev = 1.0;
-                while tt < t1 - 1e-12 * ts {
-                    let step = h_adapt.max(o.h_min).min(t1 - tt);
-                    let trial = dopri5_trial(&mut f, tt, &p, &k1, step, &o)?;
-                    if trial.err <= 1.0 || step <= o.h_min {
-                        if trial.err > 1.0 {
-                            dopri.forced += 1;
-                        }
-                        tt = if step >= t1 - tt { t1 } else { tt + step };
-                        p = trial.y;
-                        k1 = trial.k7;
-                        dopri.accepted += 1;
-                        // Keep the controller's step for the next interval unless the
-                        // interval end truncated it.
-                        if step == h_adapt.max(o.h_min) || trial.err > 0.5 {
-                            h_adapt =
-                                next_step(step, trial.err.max(1e-10), err_prev, true).min(o.h_max);
-                        }
-                        err_prev = trial.err.max(1e-4);
-                    } else {
-                        dopri.rejected += 1;
-                        h_adapt = next_step(step, trial.err, err_prev, false).max(o.h_min);
-                    }
-                }
-                stats.steps = dopri.accepted;
-            }
-        }
-        y.q = p.q;
-        y.qd = p.qd;
-        mon.check((k + 1) as f64 * ts, &y.q, &y.qd, Some(&y.x))?;
-        stats.control_samples += 1;
-    }
-    stats.rejected = dopri.rejected;
-    stats.forced = dopri.forced;
-    stats.rhs_evaluations = evals.get();
-    Ok(SimOutput {
-        metrics: mon.acc.finish(),
-        records: mon.records,
-        stats,
-        final_state: (y.q, y.qd),
-    })
 }
