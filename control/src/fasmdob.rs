@@ -348,7 +348,7 @@ impl<const N: usize> DisturbanceObserver<N> for Fasmdob<N> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::state::StateVector;
+    use crate::observer::test_support::rk4_toy_step;
 
     /// Toy plant in the observer's coordinates (7): `ẋ₂ = f₀(t) + T(t)`.
     struct Toy {
@@ -377,21 +377,7 @@ mod tests {
         };
         let mut t = 0.0;
         while t < t_end - 1e-12 {
-            let (a1, k1) = deriv(t, x2, &x);
-            let mut xs = x;
-            xs.axpy(0.5 * dt, &k1);
-            let (a2, k2) = deriv(t + 0.5 * dt, x2 + 0.5 * dt * a1, &xs);
-            let mut xs = x;
-            xs.axpy(0.5 * dt, &k2);
-            let (a3, k3) = deriv(t + 0.5 * dt, x2 + 0.5 * dt * a2, &xs);
-            let mut xs = x;
-            xs.axpy(dt, &k3);
-            let (a4, k4) = deriv(t + dt, x2 + dt * a3, &xs);
-            x2 += dt / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
-            x.axpy(dt / 6.0, &k1);
-            x.axpy(dt / 3.0, &k2);
-            x.axpy(dt / 3.0, &k3);
-            x.axpy(dt / 6.0, &k4);
+            rk4_toy_step(&deriv, t, dt, &mut x2, &mut x);
             t += dt;
         }
         (x, t)

@@ -150,7 +150,7 @@ impl<const N: usize> DisturbanceObserver<N> for Ftdob<N> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::state::StateVector;
+    use crate::observer::test_support::rk4_toy_step;
 
     /// Observer on `ẋ₂ = f₀(t) + T(t)`, RK4; returns `(T̂ − T)` at the end.
     fn run(obs: &Ftdob<1>, f0: fn(f64) -> f64, tt: fn(f64) -> f64, t_end: f64) -> f64 {
@@ -173,21 +173,7 @@ mod tests {
         let mut t = 0.0;
         let steps = (t_end / dt).round() as usize;
         for _ in 0..steps {
-            let (a1, k1) = d(t, x2, &x);
-            let mut s = x;
-            s.axpy(0.5 * dt, &k1);
-            let (a2, k2) = d(t + 0.5 * dt, x2 + 0.5 * dt * a1, &s);
-            let mut s = x;
-            s.axpy(0.5 * dt, &k2);
-            let (a3, k3) = d(t + 0.5 * dt, x2 + 0.5 * dt * a2, &s);
-            let mut s = x;
-            s.axpy(dt, &k3);
-            let (a4, k4) = d(t + dt, x2 + dt * a3, &s);
-            x2 += dt / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
-            x.axpy(dt / 6.0, &k1);
-            x.axpy(dt / 3.0, &k2);
-            x.axpy(dt / 3.0, &k3);
-            x.axpy(dt / 6.0, &k4);
+            rk4_toy_step(&d, t, dt, &mut x2, &mut x);
             t += dt;
         }
         x.t_hat[0] - tt(t)

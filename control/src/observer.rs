@@ -92,3 +92,35 @@ impl<const N: usize> DisturbanceObserver<N> for NoObserver {
     }
     fn diagnose(&self, _m: &Measurement<N>, _x: &NoState, _d: &mut Diagnostics<N>) {}
 }
+
+/// Test support shared by the observer modules.
+#[cfg(test)]
+pub(crate) mod test_support {
+    use crate::state::StateVector;
+
+    /// One classical RK4 step of a 1-D toy plant `ẋ₂ = a(t, x₂, x)` together with an
+    /// observer state `ẋ = k(t, x₂, x)`; `deriv` returns `(a, k)`.
+    pub(crate) fn rk4_toy_step<X: StateVector>(
+        deriv: &impl Fn(f64, f64, &X) -> (f64, X),
+        t: f64,
+        dt: f64,
+        x2: &mut f64,
+        x: &mut X,
+    ) {
+        let (a1, k1) = deriv(t, *x2, x);
+        let mut s = *x;
+        s.axpy(0.5 * dt, &k1);
+        let (a2, k2) = deriv(t + 0.5 * dt, *x2 + 0.5 * dt * a1, &s);
+        let mut s = *x;
+        s.axpy(0.5 * dt, &k2);
+        let (a3, k3) = deriv(t + 0.5 * dt, *x2 + 0.5 * dt * a2, &s);
+        let mut s = *x;
+        s.axpy(dt, &k3);
+        let (a4, k4) = deriv(t + dt, *x2 + dt * a3, &s);
+        *x2 += dt / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+        x.axpy(dt / 6.0, &k1);
+        x.axpy(dt / 3.0, &k2);
+        x.axpy(dt / 3.0, &k3);
+        x.axpy(dt / 6.0, &k4);
+    }
+}
