@@ -30,6 +30,11 @@ const MODELS: &[(&str, &str, &str)] = &[
         "base = \"free-floating\"\nattitude = \"free\"\n",
     ),
     (
+        "manisat_fixed",
+        "ManiSat_2Arm_2_2.urdf",
+        "base = \"fixed\"\ngravity = [0.0, -9.81, 0.0]\n",
+    ),
+    (
         "manisat",
         "ManiSat_2Arm_2_2.urdf",
         "base = \"free-floating\"\nattitude = \"actuated\"\n",

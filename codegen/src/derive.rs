@@ -6,6 +6,10 @@
 //!    `p_k(q)`, composed from the joint origins (constant rotations, parametric offsets)
 //!    and the joint motions (Rodrigues rotation about a constant unit axis, or a
 //!    translation along it).
+//!    With a fixed base the root joints (those attached to the base) are held at zero
+//!    for everything but gravity: `H`, `C` and the velocity terms do not depend on their
+//!    positions, and this drops one rotation from every chain (iiwa: H+C 3138 → 2633
+//!    operations, one `sin_cos` fewer).
 //! 2. **Composite inertias** (the backward pass of the composite-rigid-body algorithm):
 //!    for every subtree, its mass, first moment and rotational inertia about the base
 //!    origin, in the base frame.
@@ -288,140 +292,25 @@ pub fn derive(model: &Model, mode: Mode) -> Result<Dynamics> {
     let n_kept_base = base_kept.len();
     let dof = n_kept_base + nj;
 
-    // 1. Kinematics.
-    let ident = s.mconst(&crate::linalg::IDENTITY);
-    let zero3 = [s.g.zero(); 3];
-    let mut rot: Vec<M3> = vec![ident; nb];
-    let mut pos: Vec<V3> = vec![zero3; nb];
-    let mut twist: Vec<Twist> = vec![Twist { w: zero3, v: zero3 }; nb];
-    for k in 1..nb {
-        let body = &model.bodies[k];
-        let j = body.joint.as_ref().expect("joint");
-        let parent = body.parent.expect("parent");
-        let qi = (n_kept_base + k - 1) as u32;
-        let q = s.g.var(Var::Q(qi));
-        let e = s.mconst(&j.rotation);
-        let re = s.mm(&rot[parent], &e); // joint frame orientation before motion
-        let t = s.offsets(&j.translation, &par);
-        let rt = s.mv(&rot[parent], &t);
-        let origin = s.vadd(&pos[parent], &rt);
-        let axis = s.vconst(&j.axis);
-        let axis_base = s.mv(&re, &axis);
-        match j.kind {
-            JointKind::Revolute => {
-                let sq = s.g.sin(q);
-                let cq = s.g.cos(q);
-                let ra = rodrigues(&mut s, &j.axis, sq, cq);
-                rot[k] = s.mm(&re, &ra);
-                pos[k] = origin;
-                twist[k] = Twist {
-                    w: axis_base,
-                    v: s.cross(&origin, &axis_base),
-                };
-            }
-            JointKind::Prismatic => {
-                rot[k] = re;
-                let d = s.vscale(q, &axis_base);
-                pos[k] = s.vadd(&origin, &d);
-                twist[k] = Twist {
-                    w: zero3,
-                    v: axis_base,
-                };
-            }
-        }
-    }
-
-    // 2. Body inertias. Each body's parts are combined (parameter-only work) into its mass,
-    //    centre of mass and inertia about that centre, in the body frame; the base-frame
-    //    inertia is then `R Ic Rᵀ` plus the parallel-axis shift to the base origin. (A
-    //    diagonal Ic keeps the congruence cheap, which an inertia about the body origin,
-    //    made dense by the shift, would not.)
-    let mut comp: Vec<Composite> = Vec::with_capacity(nb);
-    for (k, body) in model.bodies.iter().enumerate() {
-        let mut m = s.g.zero();
-        let mut h = zero3;
-        let mut parts: Vec<(Id, V3, M3)> = Vec::new();
-        for part in &body.parts {
-            let Some(inr) = &part.inertial else { continue };
-            let pm = par[inr.mass.0];
-            let t = s.offsets(&part.translation, &par);
-            let rp = s.mconst(&part.rotation);
-            let com_local = inr.com.map(|id| par[id.0]);
-            let rc = s.mv(&rp, &com_local);
-            let c = s.vadd(&t, &rc);
-            let r_in = crate::linalg::mat_mul(&part.rotation, &inr.com_rotation);
-            let r_in = s.mconst(&r_in);
-            let [ixx, ixy, ixz, iyy, iyz, izz] = inr.inertia.map(|id| par[id.0]);
-            let ic_local = [[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]];
-            let ic = s.congruence(&r_in, &ic_local);
-            m = s.g.add(m, pm);
-            let mc = s.vscale(pm, &c);
-            h = s.vadd(&h, &mc);
-            parts.push((pm, c, ic));
-        }
-        let in_base = if k == 0 || s.g.as_const(m) == Some(0.0) {
-            // About the body (= base) origin.
-            let mut inertia = [[s.g.zero(); 3]; 3];
-            for (pm, c, ic) in &parts {
-                let sh = s.shift(*pm, c, &zero3);
-                let io = s.madd(ic, &sh);
-                inertia = s.madd(&inertia, &io);
-            }
-            if k == 0 {
-                Composite { m, h, i: inertia }
-            } else {
-                let i_rot = s.congruence(&rot[k], &inertia);
-                let rho = s.mv(&rot[k], &h);
-                let sh = s.shift(m, &pos[k], &rho);
-                let i0 = s.madd(&i_rot, &sh);
-                let mp = s.vscale(m, &pos[k]);
-                let h0 = s.vadd(&mp, &rho);
-                Composite { m, h: h0, i: i0 }
-            }
-        } else {
-            // Combined centre of mass and inertia about it (body frame).
-            let (cbar, icbar) = if parts.len() == 1 {
-                (parts[0].1, parts[0].2)
-            } else {
-                let one = s.g.one();
-                let inv_m = s.g.div(one, m);
-                let cbar = s.vscale(inv_m, &h);
-                let mut icbar = [[s.g.zero(); 3]; 3];
-                for (pm, c, ic) in &parts {
-                    let minus = s.g.constant(-1.0);
-                    let neg = s.vscale(minus, &cbar);
-                    let d = s.vadd(c, &neg);
-                    let sh = s.shift(*pm, &d, &zero3);
-                    let io = s.madd(ic, &sh);
-                    icbar = s.madd(&icbar, &io);
-                }
-                (cbar, icbar)
-            };
-            let rc = s.mv(&rot[k], &cbar);
-            let pc = s.vadd(&pos[k], &rc);
-            let ic_w = s.congruence(&rot[k], &icbar);
-            let sh = s.shift(m, &pc, &zero3);
-            let i0 = s.madd(&ic_w, &sh);
-            Composite {
-                m,
-                h: s.vscale(m, &pc),
-                i: i0,
-            }
-        };
-        comp.push(in_base);
-    }
-    let body_world = comp.clone();
-    // Subtree composites (children come after parents in DFS order).
-    for k in (1..nb).rev() {
-        let p = model.bodies[k].parent.expect("parent");
-        let (c, pc) = (comp[k], comp[p]);
-        comp[p] = Composite {
-            m: s.g.add(pc.m, c.m),
-            h: s.vadd(&pc.h, &c.h),
-            i: s.madd(&pc.i, &c.i),
-        };
-    }
-
+    // 1.–2. Kinematics and inertias. With a fixed base, H, C and the velocity terms of the
+    //    inverse dynamics do not depend on the root joints' positions (moving a root joint
+    //    moves its whole subtree rigidly relative to an inertial frame, which leaves the
+    //    kinetic energy unchanged), so they are derived with every root joint at zero: one
+    //    rotation fewer in every chain and no sin/cos of the root angles. Gravity does
+    //    depend on them and uses the true kinematics. (Tests compare against the numeric
+    //    reference at random states, root angles included.)
+    let fixed_base = matches!(model.base, Base::Fixed { .. });
+    let Kinematics {
+        twist,
+        pos,
+        body_world,
+        comp,
+    } = kinematics(&mut s, model, &par, n_kept_base, fixed_base);
+    let true_kinematics = if fixed_base && matches!(model.base, Base::Fixed { gravity: Some(_) }) {
+        Some(kinematics(&mut s, model, &par, n_kept_base, false))
+    } else {
+        None
+    };
     // Ancestry: is body a an ancestor of (or equal to) body b?
     let mut ancestors: Vec<Vec<bool>> = vec![vec![false; nb]; nb];
     for b in 0..nb {
@@ -480,9 +369,13 @@ pub fn derive(model: &Model, mode: Mode) -> Result<Dynamics> {
     } = model.base
     {
         let gv = s.vconst(&gvec);
+        let (gtwist, gcomp) = match &true_kinematics {
+            Some(k) => (&k.twist, &k.comp),
+            None => (&twist, &comp),
+        };
         for k in 1..nb {
-            let t = twist[k];
-            let c = comp[k];
+            let t = gtwist[k];
+            let c = gcomp[k];
             let gdv = s.dot(&gv, &t.v);
             let a = s.g.mul(c.m, gdv);
             let hxg = s.cross(&c.h, &gv);
@@ -622,6 +515,175 @@ pub fn derive(model: &Model, mode: Mode) -> Result<Dynamics> {
         }
     }
     Ok(dynamics)
+}
+
+/// Body kinematics and inertias in the base frame.
+struct Kinematics {
+    /// Joint twists `S_k` at the base origin (index 0 unused).
+    twist: Vec<Twist>,
+    /// Body frame origins.
+    pos: Vec<V3>,
+    /// Each body's own inertia about the base origin.
+    body_world: Vec<Composite>,
+    /// Subtree (composite) inertias about the base origin.
+    comp: Vec<Composite>,
+}
+
+/// Steps 1–2 of the method: orientations, origins and twists of the bodies, their
+/// inertias about the base origin, and the subtree composites. With `zero_roots` the
+/// joints attached to the base are held at zero (see the caller).
+fn kinematics(
+    s: &mut Sym,
+    model: &Model,
+    par: &[Id],
+    n_kept_base: usize,
+    zero_roots: bool,
+) -> Kinematics {
+    let nb = model.bodies.len();
+    // 1. Kinematics.
+    let ident = s.mconst(&crate::linalg::IDENTITY);
+    let zero3 = [s.g.zero(); 3];
+    let mut rot: Vec<M3> = vec![ident; nb];
+    let mut pos: Vec<V3> = vec![zero3; nb];
+    let mut twist: Vec<Twist> = vec![Twist { w: zero3, v: zero3 }; nb];
+    for k in 1..nb {
+        let body = &model.bodies[k];
+        let j = body.joint.as_ref().expect("joint");
+        let parent = body.parent.expect("parent");
+        let qi = (n_kept_base + k - 1) as u32;
+        let q = if zero_roots && parent == 0 {
+            s.g.zero()
+        } else {
+            s.g.var(Var::Q(qi))
+        };
+        let e = s.mconst(&j.rotation);
+        let re = s.mm(&rot[parent], &e); // joint frame orientation before motion
+        let t = s.offsets(&j.translation, par);
+        let rt = s.mv(&rot[parent], &t);
+        let origin = s.vadd(&pos[parent], &rt);
+        let axis = s.vconst(&j.axis);
+        let axis_base = s.mv(&re, &axis);
+        match j.kind {
+            JointKind::Revolute => {
+                let sq = s.g.sin(q);
+                let cq = s.g.cos(q);
+                let ra = rodrigues(s, &j.axis, sq, cq);
+                rot[k] = s.mm(&re, &ra);
+                pos[k] = origin;
+                twist[k] = Twist {
+                    w: axis_base,
+                    v: s.cross(&origin, &axis_base),
+                };
+            }
+            JointKind::Prismatic => {
+                rot[k] = re;
+                let d = s.vscale(q, &axis_base);
+                pos[k] = s.vadd(&origin, &d);
+                twist[k] = Twist {
+                    w: zero3,
+                    v: axis_base,
+                };
+            }
+        }
+    }
+
+    // 2. Body inertias. Each body's parts are combined (parameter-only work) into its mass,
+    //    centre of mass and inertia about that centre, in the body frame; the base-frame
+    //    inertia is then `R Ic Rᵀ` plus the parallel-axis shift to the base origin. (A
+    //    diagonal Ic keeps the congruence cheap, which an inertia about the body origin,
+    //    made dense by the shift, would not.)
+    let mut comp: Vec<Composite> = Vec::with_capacity(nb);
+    for (k, body) in model.bodies.iter().enumerate() {
+        let mut m = s.g.zero();
+        let mut h = zero3;
+        let mut parts: Vec<(Id, V3, M3)> = Vec::new();
+        for part in &body.parts {
+            let Some(inr) = &part.inertial else { continue };
+            let pm = par[inr.mass.0];
+            let t = s.offsets(&part.translation, par);
+            let rp = s.mconst(&part.rotation);
+            let com_local = inr.com.map(|id| par[id.0]);
+            let rc = s.mv(&rp, &com_local);
+            let c = s.vadd(&t, &rc);
+            let r_in = crate::linalg::mat_mul(&part.rotation, &inr.com_rotation);
+            let r_in = s.mconst(&r_in);
+            let [ixx, ixy, ixz, iyy, iyz, izz] = inr.inertia.map(|id| par[id.0]);
+            let ic_local = [[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]];
+            let ic = s.congruence(&r_in, &ic_local);
+            m = s.g.add(m, pm);
+            let mc = s.vscale(pm, &c);
+            h = s.vadd(&h, &mc);
+            parts.push((pm, c, ic));
+        }
+        let in_base = if k == 0 || s.g.as_const(m) == Some(0.0) {
+            // About the body (= base) origin.
+            let mut inertia = [[s.g.zero(); 3]; 3];
+            for (pm, c, ic) in &parts {
+                let sh = s.shift(*pm, c, &zero3);
+                let io = s.madd(ic, &sh);
+                inertia = s.madd(&inertia, &io);
+            }
+            if k == 0 {
+                Composite { m, h, i: inertia }
+            } else {
+                let i_rot = s.congruence(&rot[k], &inertia);
+                let rho = s.mv(&rot[k], &h);
+                let sh = s.shift(m, &pos[k], &rho);
+                let i0 = s.madd(&i_rot, &sh);
+                let mp = s.vscale(m, &pos[k]);
+                let h0 = s.vadd(&mp, &rho);
+                Composite { m, h: h0, i: i0 }
+            }
+        } else {
+            // Combined centre of mass and inertia about it (body frame).
+            let (cbar, icbar) = if parts.len() == 1 {
+                (parts[0].1, parts[0].2)
+            } else {
+                let one = s.g.one();
+                let inv_m = s.g.div(one, m);
+                let cbar = s.vscale(inv_m, &h);
+                let mut icbar = [[s.g.zero(); 3]; 3];
+                for (pm, c, ic) in &parts {
+                    let minus = s.g.constant(-1.0);
+                    let neg = s.vscale(minus, &cbar);
+                    let d = s.vadd(c, &neg);
+                    let sh = s.shift(*pm, &d, &zero3);
+                    let io = s.madd(ic, &sh);
+                    icbar = s.madd(&icbar, &io);
+                }
+                (cbar, icbar)
+            };
+            let rc = s.mv(&rot[k], &cbar);
+            let pc = s.vadd(&pos[k], &rc);
+            let ic_w = s.congruence(&rot[k], &icbar);
+            let sh = s.shift(m, &pc, &zero3);
+            let i0 = s.madd(&ic_w, &sh);
+            Composite {
+                m,
+                h: s.vscale(m, &pc),
+                i: i0,
+            }
+        };
+        comp.push(in_base);
+    }
+    let body_world = comp.clone();
+    // Subtree composites (children come after parents in DFS order).
+    for k in (1..nb).rev() {
+        let p = model.bodies[k].parent.expect("parent");
+        let (c, pc) = (comp[k], comp[p]);
+        comp[p] = Composite {
+            m: s.g.add(pc.m, c.m),
+            h: s.vadd(&pc.h, &c.h),
+            i: s.madd(&pc.i, &c.i),
+        };
+    }
+
+    Kinematics {
+        twist,
+        pos,
+        body_world,
+        comp,
+    }
 }
 
 /// Rotation by angle `q` (given `sin q`, `cos q`) about the constant unit axis `a`:

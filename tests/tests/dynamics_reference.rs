@@ -86,6 +86,37 @@ fn fixed_planar_with_gravity_matches_reference() {
     );
 }
 
+/// A tree with two root joints on a fixed base, with gravity: the generator derives H, C
+/// and the velocity terms with the root joints held at zero (they do not depend on them)
+/// and gravity with the true root angles; the reference uses the full kinematics at random
+/// states, root angles included.
+#[test]
+fn fixed_dual_arm_tree_with_gravity_matches_reference() {
+    use fxt_control::Dynamics;
+    use fxt_tests::manisat_fixed as m;
+    let r = reference(spart("ManiSat_2Arm_2_2.urdf"), FIXED_G_Y);
+    check_against_reference::<_, { m::DOF }>("manisat_fixed", &m::Specialized, &r, SAMPLES, TOL);
+    check_against_reference::<_, { m::DOF }>(
+        "manisat_fixed/Model",
+        &m::Model::default(),
+        &r,
+        SAMPLES,
+        TOL,
+    );
+    // The root joints' angles change gravity but not H.
+    assert_eq!(m::COORDINATES, ["JA", "JB", "JC", "JD"]);
+    let q0 = [0.1, -0.2, 0.3, 0.4];
+    let q1 = [1.1, -0.2, -0.7, 0.4];
+    assert_eq!(
+        m::Specialized.mass_matrix(&q0),
+        m::Specialized.mass_matrix(&q1)
+    );
+    assert_ne!(
+        m::Specialized.gravity_torque(&q0),
+        m::Specialized.gravity_torque(&q1)
+    );
+}
+
 #[test]
 fn floating_planar_4dof_matches_reference() {
     use fxt_tests::floating_planar_4dof as m;
