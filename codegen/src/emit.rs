@@ -591,7 +591,7 @@ pub fn emit_module(model: &Model, derived: &Derived, opts: &EmitOptions) -> Resu
 
     let tokens = quote! {
         #module_doc
-        #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens, non_snake_case, clippy::excessive_precision)]
+        #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens, dead_code, non_snake_case, clippy::excessive_precision)]
         pub mod #mod_ident {
             use #runtime::{Dynamics, SingularInertia};
 
