@@ -1789,8 +1789,14 @@ fn absolute(p: &Path) -> PathBuf {
     std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf())
 }
 
+/// A flag's number as a TOML float (`nan`, `inf` included, so that validation, not the
+/// TOML parser, reports them).
+fn toml_f64(x: f64) -> String {
+    toml::Value::Float(x).to_string()
+}
+
 fn toml_list(v: &[f64]) -> String {
-    let parts: Vec<String> = v.iter().map(|x| format!("{x:?}")).collect();
+    let parts: Vec<String> = v.iter().map(|&x| toml_f64(x)).collect();
     format!("[{}]", parts.join(", "))
 }
 
@@ -1816,19 +1822,19 @@ impl SimulateArgs {
             s.push(format!("controller.observer={}", q(v)));
         }
         if let Some(v) = self.duration {
-            s.push(format!("duration={v:?}"));
+            s.push(format!("duration={}", toml_f64(v)));
         }
         if let Some(v) = &self.integrator {
             s.push(format!("simulation.integrator={}", q(v)));
         }
         if let Some(v) = self.dt {
-            s.push(format!("simulation.dt={v:?}"));
+            s.push(format!("simulation.dt={}", toml_f64(v)));
         }
         if let Some(v) = &self.mode {
             s.push(format!("simulation.mode={}", q(v)));
         }
         if let Some(v) = self.rate_hz {
-            s.push(format!("simulation.rate_hz={v:?}"));
+            s.push(format!("simulation.rate_hz={}", toml_f64(v)));
         }
         if let Some(v) = &self.q0 {
             s.push(format!("initial.q={}", toml_list(v)));
@@ -1843,7 +1849,7 @@ impl SimulateArgs {
             s.push(format!("disturbance.kind={}", q(v)));
         }
         if let Some(v) = self.nominal_factor {
-            s.push(format!("uncertainty.nominal_factor={v:?}"));
+            s.push(format!("uncertainty.nominal_factor={}", toml_f64(v)));
         }
         s
     }

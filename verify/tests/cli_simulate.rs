@@ -213,3 +213,43 @@ fn reproduce_json_has_the_documented_shape() {
     assert_eq!(v["cases"].as_array().unwrap().len(), 1);
     assert_eq!(v["cases"][0]["case"], 3);
 }
+
+/// Non-finite numbers given as flags reach the scenario's validation (which names the
+/// field and value), not the TOML parser; `--gains` loads a gain file.
+#[test]
+fn flags_are_validated_like_file_fields() {
+    for (args, want) in [
+        (&["--duration", "nan"][..], "duration = NaN: must be finite"),
+        (&["--dt=inf"][..], "simulation.dt = inf: must be finite"),
+        (&["--e0=0.1,nan,0"][..], "initial.e = NaN: must be finite"),
+        (&["--gains", "no-such-gains.toml"][..], "gains.file: "),
+    ] {
+        let mut all = vec!["simulate", "--no-plots", "--no-csv"];
+        all.extend_from_slice(args);
+        let out = verify(&all);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{args:?} succeeded");
+        assert!(err.contains(want), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+    let gains = concat!(env!("CARGO_MANIFEST_DIR"), "/gains/synthesized_60s.toml");
+    let out_dir = tmp("gains-flag");
+    let out = verify(&[
+        "simulate",
+        "--gains",
+        gains,
+        "--duration",
+        "0.2",
+        "--no-plots",
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let copy = std::fs::read_to_string(out_dir.join("simulation.scenario.toml")).unwrap();
+    assert!(copy.contains("synthesized_60s.toml"), "{copy}");
+    let _ = std::fs::remove_dir_all(&out_dir);
+}
