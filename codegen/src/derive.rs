@@ -1113,6 +1113,14 @@ fn tree_recursive(
         hdot_sub[p] = s.vadd(&hdot_sub[p], &hdot_sub[k]);
         jdot_sub[p] = s.madd(&jdot_sub[p], &jdot_sub[k]);
     }
+    if n_kept == 0 && nbase == 6 {
+        // Spatial base with every base direction eliminated: the velocities are ν = Z q̇,
+        // at which the total momentum is zero by construction (H_ee ν_e + H_er q̇ = 0), and
+        // so is its linear part, the rate of the first moment. The expressions are zero
+        // only after cancellation; writing the exact zeros drops them.
+        momentum_sub[0] = (zero3, zero3);
+        hdot_sub[0] = zero3;
+    }
     // Body whose subtree a full coordinate moves (0 = everything for base twists).
     let sub_body = |x: usize| if x < nbase { 0 } else { x - nbase + 1 };
     // x ⪯ y in the coordinate order (base twists form a chain above the joints).
