@@ -49,6 +49,12 @@ pub fn norm(a: &Vec3) -> f64 {
     dot(a, a).sqrt()
 }
 
+/// Default tolerance of [`snap_angle`] (rad); manifests may widen it (`angle_tolerance`).
+pub const DEFAULT_ANGLE_TOLERANCE: f64 = 1e-9;
+
+/// Largest `angle_tolerance` a manifest may ask for (rad).
+pub const MAX_ANGLE_TOLERANCE: f64 = 1e-3;
+
 /// Snap an angle to the nearest multiple of π/2 when it is within `1e-9` rad of it.
 ///
 /// Decision: URDF files routinely write π/2 as `1.57079632679` (error 5e-12). Taken
@@ -56,20 +62,27 @@ pub fn norm(a: &Vec3) -> f64 {
 /// into the generated code. Snapping makes those rotation entries exactly 0 or ±1 so that
 /// zeros are dropped; the change in H is far below the 1e-9 agreement the tests demand
 /// against the unsnapped numeric reference. Angles such as `1.5708` (error 3.7e-6) are
-/// real data and are kept as written.
+/// real data and are kept as written — unless the manifest sets `angle_tolerance`
+/// ([`snap_angle_within`]), which is the model owner's statement that they mean π/2.
 pub fn snap_angle(a: f64) -> f64 {
+    snap_angle_within(a, DEFAULT_ANGLE_TOLERANCE)
+}
+
+/// [`snap_angle`] with tolerance `tol` (rad).
+pub fn snap_angle_within(a: f64, tol: f64) -> f64 {
     let quarter = std::f64::consts::FRAC_PI_2;
     let k = (a / quarter).round();
-    if (a - k * quarter).abs() <= 1e-9 {
+    if (a - k * quarter).abs() <= tol {
         k * quarter
     } else {
         a
     }
 }
 
-/// `(sin, cos)` of an angle after [`snap_angle`], with exact values at multiples of π/2.
-fn sin_cos_snapped(a: f64) -> (f64, f64) {
-    let a = snap_angle(a);
+/// `(sin, cos)` of an angle after [`snap_angle_within`], with exact values at multiples
+/// of π/2.
+fn sin_cos_snapped(a: f64, tol: f64) -> (f64, f64) {
+    let a = snap_angle_within(a, tol);
     let quarter = std::f64::consts::FRAC_PI_2;
     let k = (a / quarter).round();
     if a == k * quarter {
@@ -86,9 +99,14 @@ fn sin_cos_snapped(a: f64) -> (f64, f64) {
 
 /// URDF rotation from roll-pitch-yaw: `R = Rz(yaw) · Ry(pitch) · Rx(roll)`.
 pub fn rpy_to_matrix(rpy: &Vec3) -> Mat3 {
-    let (sr, cr) = sin_cos_snapped(rpy[0]);
-    let (sp, cp) = sin_cos_snapped(rpy[1]);
-    let (sy, cy) = sin_cos_snapped(rpy[2]);
+    rpy_to_matrix_within(rpy, DEFAULT_ANGLE_TOLERANCE)
+}
+
+/// [`rpy_to_matrix`] with the angles snapped within `tol` (rad).
+pub fn rpy_to_matrix_within(rpy: &Vec3, tol: f64) -> Mat3 {
+    let (sr, cr) = sin_cos_snapped(rpy[0], tol);
+    let (sp, cp) = sin_cos_snapped(rpy[1], tol);
+    let (sy, cy) = sin_cos_snapped(rpy[2], tol);
     [
         [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
         [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],

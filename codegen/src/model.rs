@@ -53,6 +53,7 @@ struct ManifestFile {
     gravity: Option<Vec3>,
     #[serde(default)]
     strategy: StrategyChoice,
+    angle_tolerance: Option<f64>,
 }
 
 /// Optional manifest key `strategy`: how H is represented.
@@ -171,6 +172,13 @@ pub struct Model {
     pub planar: Option<Plane>,
     /// Requested derivation strategy for H.
     pub strategy: StrategyChoice,
+    /// `rpy` angles within this distance of a multiple of π/2 were taken as that multiple
+    /// (rad; manifest key `angle_tolerance`, default
+    /// [`linalg::DEFAULT_ANGLE_TOLERANCE`]).
+    pub angle_tolerance: f64,
+    /// `rpy` angles that the tolerance changed by more than the default would have:
+    /// `(element, angle as written, angle used)`.
+    pub snapped_angles: Vec<(String, f64, f64)>,
     /// Every file read (for `rerun-if-changed`).
     pub inputs: Vec<PathBuf>,
     /// SHA-256 (hex) of the manifest's bytes followed by the URDF's bytes: identifies the
@@ -286,7 +294,20 @@ pub fn load(manifest_path: impl AsRef<Path>) -> Result<Model> {
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "model".into());
-    let mut model = from_urdf_str(&name, &urdf_text, &urdf_path, base)?;
+    let tol = match manifest.angle_tolerance {
+        None => linalg::DEFAULT_ANGLE_TOLERANCE,
+        Some(t) if t.is_finite() && (0.0..=linalg::MAX_ANGLE_TOLERANCE).contains(&t) => t,
+        Some(t) => {
+            return Err(Error::Manifest {
+                path: manifest_path,
+                message: format!(
+                    "key `angle_tolerance` = {t}: must be between 0 and {} rad (it is how far an rpy angle may be from a multiple of π/2 and still be taken as one)",
+                    linalg::MAX_ANGLE_TOLERANCE
+                ),
+            })
+        }
+    };
+    let mut model = from_urdf_str_with(&name, &urdf_text, &urdf_path, base, tol)?;
     model.strategy = manifest.strategy;
     model.source_sha256 = sha256_hex(&[text.as_bytes(), urdf_text.as_bytes()]);
     model.manifest_path = manifest_path.clone();
@@ -415,6 +436,31 @@ fn check_finite(path: &Path, element: &str, what: &str, values: &[f64]) -> Resul
 
 /// Parse and validate a URDF given as text. `path` is used in messages only.
 pub fn from_urdf_str(name: &str, text: &str, path: &Path, base: Base) -> Result<Model> {
+    from_urdf_str_with(name, text, path, base, linalg::DEFAULT_ANGLE_TOLERANCE)
+}
+
+/// [`from_urdf_str`] with `rpy` angles snapped to multiples of π/2 within `tol` rad.
+pub fn from_urdf_str_with(
+    name: &str,
+    text: &str,
+    path: &Path,
+    base: Base,
+    tol: f64,
+) -> Result<Model> {
+    let mut snapped: Vec<(String, f64, f64)> = Vec::new();
+    let mut rotation = |element: String, rpy: &Vec3| -> Mat3 {
+        for (k, &a) in rpy.iter().enumerate() {
+            let used = linalg::snap_angle_within(a, tol);
+            if used != linalg::snap_angle(a) {
+                snapped.push((
+                    format!("{element} {}", ["roll", "pitch", "yaw"][k]),
+                    a,
+                    used,
+                ));
+            }
+        }
+        linalg::rpy_to_matrix_within(rpy, tol)
+    };
     let pre = prescan(text, path)?;
     let robot = urdf_rs::read_from_string(text).map_err(|e| Error::UrdfSyntax {
         path: path.to_path_buf(),
@@ -554,7 +600,7 @@ pub fn from_urdf_str(name: &str, text: &str, path: &Path, base: Base) -> Result<
                 let (pbody, prot, ptrans) = placement[parent].clone().expect("parent placed");
                 check_finite(path, &el, "<origin xyz>", &j.origin.xyz.0)?;
                 check_finite(path, &el, "<origin rpy>", &j.origin.rpy.0)?;
-                let jrot = linalg::rpy_to_matrix(&j.origin.rpy.0);
+                let jrot = rotation(format!("{el} <origin rpy>"), &j.origin.rpy.0);
                 let jn = sanitize(&j.name);
                 let xyz = [
                     table.add(
@@ -709,7 +755,7 @@ pub fn from_urdf_str(name: &str, text: &str, path: &Path, base: Base) -> Result<
             Some(Inertial {
                 mass,
                 com,
-                com_rotation: linalg::rpy_to_matrix(&i.origin.rpy.0),
+                com_rotation: rotation(format!("{el} <inertial> <origin rpy>"), &i.origin.rpy.0),
                 inertia,
             })
         };
@@ -733,6 +779,8 @@ pub fn from_urdf_str(name: &str, text: &str, path: &Path, base: Base) -> Result<
         params: table.params,
         planar: None,
         strategy: StrategyChoice::Auto,
+        angle_tolerance: tol,
+        snapped_angles: snapped,
         inputs: vec![path.to_path_buf()],
         source_sha256: sha256_hex(&[text.as_bytes()]),
     };

@@ -346,6 +346,14 @@ fn manifest_errors_name_the_key() {
     );
     let msg = model::load(&m).unwrap_err().to_string();
     assert_mentions(&msg, &["robot.toml", "gravity", "NaN"]);
+    for bad in ["0.1", "-1e-6", "nan"] {
+        let m = c.write(
+            "robot.toml",
+            &format!("urdf = \"robot.urdf\"\nbase = \"fixed\"\nangle_tolerance = {bad}\n"),
+        );
+        let msg = model::load(&m).unwrap_err().to_string();
+        assert_mentions(&msg, &["robot.toml", "angle_tolerance", "between 0 and"]);
+    }
 }
 
 #[test]
