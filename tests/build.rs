@@ -50,6 +50,11 @@ const MODELS: &[(&str, &str, &str)] = &[
         "base = \"free-floating\"\nattitude = \"free\"\n",
     ),
     (
+        "floating_7dof_snapped",
+        "floating_7dof_manipulator.urdf",
+        "base = \"free-floating\"\nattitude = \"free\"\nangle_tolerance = 1e-5\n",
+    ),
+    (
         "sc_3dof",
         "SC_3DoF.urdf",
         "base = \"free-floating\"\nattitude = \"free\"\n",

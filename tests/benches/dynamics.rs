@@ -1,5 +1,6 @@
 //! H and C together: generated code (specialised and parametrised) versus the numeric
-//! reference, for the paper's robot and the KUKA iiwa (fixed base).
+//! reference, for the paper's robot and the KUKA iiwa (fixed base); the 7-DOF free-floating
+//! arm (with and without `angle_tolerance`) against `FastFreeFloating`.
 //!
 //! Run: `cargo bench -p fxt-tests --bench dynamics`
 
@@ -106,6 +107,16 @@ fn bench_free_floating(c: &mut Criterion) {
             let (q, qd) = &states[i];
             fast.mass_and_coriolis(black_box(q), black_box(qd), &mut h, &mut cm);
             black_box((&h, &cm));
+        })
+    });
+    // The same arm with the file's rounded π/2 and π read as exact (manifest
+    // `angle_tolerance = 1e-5`); the numeric code does the same work on either model.
+    let snapped = fxt_tests::floating_7dof_snapped::Specialized;
+    g.bench_function("generated_specialized_angle_tolerance", |b| {
+        b.iter(|| {
+            i = (i + 1) % states.len();
+            let (q, qd) = &states[i];
+            black_box(snapped.mass_and_coriolis(black_box(q), black_box(qd)))
         })
     });
     g.finish();

@@ -26,6 +26,39 @@ fn floating_7dof_matches_reference() {
     );
 }
 
+/// SPART's 7-DOF file with its rounded quarter and half turns (`1.5708`, `1.570796`,
+/// `3.1416`) read as exact (`angle_tolerance = 1e-5`), against the reference on the same
+/// file with those angles written exactly.
+#[test]
+fn floating_7dof_with_angle_tolerance_matches_exact_angles() {
+    use fxt_tests::floating_7dof_snapped as m;
+    let text = std::fs::read_to_string(spart("floating_7dof_manipulator.urdf")).unwrap();
+    let exact = exact_quarter_turns(&text);
+    assert_ne!(exact, text);
+    let r = fxt_verify::reference::ReferenceModel::from_urdf_str(&exact, FF_FREE).unwrap();
+    check_against_reference::<_, { m::DOF }>("floating_7dof_snapped", &m::Specialized, &r, 20, TOL);
+    // As written, the file's model differs from the exact-angle one by more than TOL.
+    let literal = reference(spart("floating_7dof_manipulator.urdf"), FF_FREE);
+    let q = [0.3, -0.2, 0.5, 0.1, -0.4, 0.6, 0.2];
+    let (a, b) = (r.mass_matrix(&q), literal.mass_matrix(&q));
+    let worst = (0..7)
+        .flat_map(|i| (0..7).map(move |j| (i, j)))
+        .map(|(i, j)| (a[(i, j)] - b[(i, j)]).abs() / a[(i, i)].abs().max(a[(j, j)].abs()))
+        .fold(0.0, f64::max);
+    assert!(worst > 1e-7, "{worst}");
+}
+
+/// The URDF text with SPART's rounded π/2 and π replaced by exact values.
+fn exact_quarter_turns(text: &str) -> String {
+    let (q, p) = (
+        std::f64::consts::FRAC_PI_2.to_string(),
+        std::f64::consts::PI.to_string(),
+    );
+    text.replace("1.570796", &q)
+        .replace("1.5708", &q)
+        .replace("3.1416", &p)
+}
+
 #[test]
 fn sc_3dof_matches_reference() {
     use fxt_tests::sc_3dof as m;
