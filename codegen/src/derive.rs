@@ -306,7 +306,7 @@ pub fn derive(model: &Model, mode: Mode) -> Result<Dynamics> {
         body_world,
         comp,
     } = kinematics(&mut s, model, &par, n_kept_base, fixed_base);
-    let true_kinematics = if fixed_base && matches!(model.base, Base::Fixed { gravity: Some(_) }) {
+    let true_kinematics = if matches!(model.base, Base::Fixed { gravity: Some(_) }) {
         Some(kinematics(&mut s, model, &par, n_kept_base, false))
     } else {
         None

@@ -138,3 +138,69 @@ pub fn rk4<M: Dynamics<N>, const N: usize>(
         std::array::from_fn(|i| qd[i] + dt / 6.0 * (a1[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i]));
     (qn, vn)
 }
+
+/// Largest values seen while the full and the reduced system run side by side.
+pub struct FullVsReduced {
+    /// max |linear momentum| / total mass (m/s).
+    pub linear: f64,
+    /// max |angular momentum| / total mass.
+    pub angular: f64,
+    /// max |q_reduced(full) − q_reduced(generated)| (rad).
+    pub deviation: f64,
+    /// max |q̇| over the run, and |q̇| at its end.
+    pub max_speed: f64,
+    pub final_speed: f64,
+}
+
+/// Simulates the reduced generated model `m` and the reference's full unreduced system
+/// (base pose included) side by side by RK4 at `dt` for `duration`, from `q(0) = q0` at
+/// rest, with the same joint torques `tau(t, i)` only.
+pub fn full_vs_reduced<M: Dynamics<N>, const N: usize>(
+    m: &M,
+    r: &ReferenceModel,
+    q0: [f64; N],
+    tau: impl Fn(f64, usize) -> f64,
+    duration: f64,
+    dt: f64,
+) -> FullVsReduced {
+    let full = r
+        .full_model()
+        .expect("free-floating model has a full model");
+    let (mut qf, mut vf) = full.lift_state(&q0, &[0.0; N]);
+    let (mut q, mut qd) = (q0, [0.0; N]);
+    let speed = |qd: &[f64; N]| qd.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    let mut out = FullVsReduced {
+        linear: 0.0,
+        angular: 0.0,
+        deviation: 0.0,
+        max_speed: 0.0,
+        final_speed: 0.0,
+    };
+    let steps = (duration / dt).round() as usize;
+    for step in 0..steps {
+        let t = step as f64 * dt;
+        let tau: [f64; N] = std::array::from_fn(|i| tau(t, i));
+        let tau_full = full.lift_force(&tau);
+        let (qn, vn) = fxt_verify::reference::rk4_step(
+            |q, v| full.forward_dynamics(q, v, tau_full.as_slice()),
+            qf.as_slice(),
+            vf.as_slice(),
+            dt,
+        );
+        qf = qn;
+        vf = vn;
+        (q, qd) = rk4(m, &q, &qd, &tau, dt);
+        let (x, v) = (qf.as_slice(), vf.as_slice());
+        out.linear = out.linear.max(full.linear_momentum(x, v).amax());
+        out.angular = out.angular.max(full.angular_momentum(x, v).amax());
+        let (qr, _) = full.reduce_state(x, v);
+        for i in 0..N {
+            out.deviation = out.deviation.max((qr[i] - q[i]).abs());
+        }
+        out.max_speed = out.max_speed.max(speed(&qd));
+    }
+    out.final_speed = speed(&qd);
+    out.linear /= r.total_mass();
+    out.angular /= r.total_mass();
+    out
+}

@@ -57,51 +57,6 @@ fn energy_is_conserved_in_free_motion() {
     }
 }
 
-/// Simulate the reduced generated model and the full reference system side by side from
-/// rest with the same joint torques; return (max |linear momentum|, max joint deviation).
-fn full_vs_reduced<M: Dynamics<N>, const N: usize>(
-    m: &M,
-    urdf: std::path::PathBuf,
-    base: fxt_verify::reference::BaseKind,
-    dt: f64,
-) -> (f64, f64, f64) {
-    let r = reference(urdf, base);
-    let full = r
-        .full_model()
-        .expect("free-floating model has a full model");
-    let q0: [f64; N] = std::array::from_fn(|i| 0.2 * (i as f64) - 0.3);
-    let qd0 = [0.0; N];
-    let (mut qf, mut vf) = full.lift_state(&q0, &qd0);
-    let (mut q, mut qd) = (q0, qd0);
-    let steps = (1.5 / dt).round() as usize;
-    let mut worst_p = 0.0f64;
-    let mut worst_dev = 0.0f64;
-    let mut worst_l = 0.0f64;
-    for step in 0..steps {
-        let t = step as f64 * dt;
-        // Joint torques only (the base attitude torque, if actuated, is a torque on the base).
-        let tau: [f64; N] = std::array::from_fn(|i| (1.5 + i as f64) * (2.0 * t + i as f64).sin());
-        let tau_full = full.lift_force(&tau);
-        let (qn, vn) = fxt_verify::reference::rk4_step(
-            |q, v| full.forward_dynamics(q, v, tau_full.as_slice()),
-            qf.as_slice(),
-            vf.as_slice(),
-            dt,
-        );
-        qf = qn;
-        vf = vn;
-        (q, qd) = rk4(m, &q, &qd, &tau, dt);
-        let p = full.linear_momentum(qf.as_slice(), vf.as_slice());
-        worst_p = worst_p.max(p.amax());
-        let (qr, _) = full.reduce_state(qf.as_slice(), vf.as_slice());
-        for i in 0..N {
-            worst_dev = worst_dev.max((qr[i] - q[i]).abs());
-        }
-        worst_l = worst_l.max(qd.iter().fold(0.0f64, |a, x| a.max(x.abs())));
-    }
-    (worst_p / r.total_mass(), worst_dev, worst_l)
-}
-
 /// Run at dt and dt/2. Zero momentum is a property of the exact flow, so what remains is
 /// RK4's truncation error: it must be tiny and shrink like dt⁴ (by > 8× when halving dt).
 /// Returns (momentum/mass at dt, joint deviation at dt, max speed).
@@ -110,8 +65,14 @@ fn momentum_and_agreement<M: Dynamics<N>, const N: usize>(
     urdf: std::path::PathBuf,
     base: fxt_verify::reference::BaseKind,
 ) -> (f64, f64, f64) {
-    let (p1, dev1, speed) = full_vs_reduced(m, urdf.clone(), base, 2e-3);
-    let (p2, dev2, _) = full_vs_reduced(m, urdf, base, 1e-3);
+    let r = reference(urdf, base);
+    let q0: [f64; N] = std::array::from_fn(|i| 0.2 * (i as f64) - 0.3);
+    // Joint torques only (the base attitude torque, if actuated, is a torque on the base).
+    let tau = |t: f64, i: usize| (1.5 + i as f64) * (2.0 * t + i as f64).sin();
+    let run1 = full_vs_reduced(m, &r, q0, tau, 1.5, 2e-3);
+    let run2 = full_vs_reduced(m, &r, q0, tau, 1.5, 1e-3);
+    let (p1, dev1, speed) = (run1.linear, run1.deviation, run1.max_speed);
+    let (p2, dev2) = (run2.linear, run2.deviation);
     assert!(
         speed > 0.1,
         "the torques must actually move the robot (max speed {speed})"

@@ -74,47 +74,24 @@ fn dual_iiwa_matches_reference() {
 }
 
 /// Full 6 + n system (reference; base pose by position and ZYX Euler angles) against the
-/// reduced generated model, from rest, joint torques only.
-fn full_vs_reduced<M: Dynamics<N>, const N: usize>(m: &M, urdf: &str, dt: f64) -> (f64, f64, f64) {
+/// reduced generated model, from rest, joint torques only: (max |linear and angular
+/// momentum| / total mass, max joint deviation, final speed).
+fn run_full<M: Dynamics<N>, const N: usize>(m: &M, urdf: &str, dt: f64) -> (f64, f64, f64) {
     let r = reference(spart(urdf), FF_FREE);
-    let full = r.full_model().expect("full model");
     let q0: [f64; N] = std::array::from_fn(|i| 0.15 * (i as f64) - 0.4);
-    let (mut qf, mut vf) = full.lift_state(&q0, &[0.0; N]);
-    let (mut q, mut qd) = (q0, [0.0; N]);
-    let (mut worst_p, mut worst_l, mut worst_dev) = (0.0f64, 0.0f64, 0.0f64);
-    let steps = (0.8 / dt).round() as usize;
-    for step in 0..steps {
-        let t = step as f64 * dt;
-        let tau: [f64; N] =
-            std::array::from_fn(|i| (0.5 + 0.2 * i as f64) * (3.0 * t + i as f64).sin());
-        let tau_full = full.lift_force(&tau);
-        let (qn, vn) = fxt_verify::reference::rk4_step(
-            |q, v| full.forward_dynamics(q, v, tau_full.as_slice()),
-            qf.as_slice(),
-            vf.as_slice(),
-            dt,
-        );
-        qf = qn;
-        vf = vn;
-        (q, qd) = rk4(m, &q, &qd, &tau, dt);
-        worst_p = worst_p.max(full.linear_momentum(qf.as_slice(), vf.as_slice()).amax());
-        worst_l = worst_l.max(full.angular_momentum(qf.as_slice(), vf.as_slice()).amax());
-        let (qr, _) = full.reduce_state(qf.as_slice(), vf.as_slice());
-        for i in 0..N {
-            worst_dev = worst_dev.max((qr[i] - q[i]).abs());
-        }
-    }
-    let speed = qd.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    let tau = |t: f64, i: usize| (0.5 + 0.2 * i as f64) * (3.0 * t + i as f64).sin();
+    let run = full_vs_reduced(m, &r, q0, tau, 0.8, dt);
     assert!(
-        speed > 0.05,
-        "the torques must move the arm (speed {speed})"
+        run.final_speed > 0.05,
+        "the torques must move the arm (speed {})",
+        run.final_speed
     );
-    (worst_p.max(worst_l) / r.total_mass(), worst_dev, speed)
+    (run.linear.max(run.angular), run.deviation, run.final_speed)
 }
 
 fn check_full_vs_reduced<M: Dynamics<N>, const N: usize>(m: &M, urdf: &str) {
-    let (p1, d1, _) = full_vs_reduced(m, urdf, 4e-3);
-    let (p2, d2, speed) = full_vs_reduced(m, urdf, 2e-3);
+    let (p1, d1, _) = run_full(m, urdf, 4e-3);
+    let (p2, d2, speed) = run_full(m, urdf, 2e-3);
     assert!(p2 < 1e-8 * speed.max(1.0), "{urdf}: momentum / mass {p2:e}");
     assert!(
         p2 < 1e-14 || p1 / p2 > 8.0,
