@@ -75,6 +75,9 @@ pub struct Dynamics {
     pub leaf_jacobians: Vec<(String, Vec<Vec<Id>>)>,
     /// Which representation of `H` was kept (see [`crate::trig`]).
     pub strategy: Strategy,
+    /// The body the derivation was rooted at, when it is not the base (spatial
+    /// free-floating models, see [`crate::reroot`]).
+    pub root: Option<String>,
 }
 
 /// Derivation strategy for `H` (chosen per model by operation count).
@@ -130,6 +133,10 @@ impl Sym<'_> {
     }
     fn mv(&mut self, m: &M3, v: &V3) -> V3 {
         [0, 1, 2].map(|i| self.g.dot(&m[i], v))
+    }
+    /// `Mᵀ v`.
+    fn mtv(&mut self, m: &M3, v: &V3) -> V3 {
+        [0, 1, 2].map(|j| self.g.dot(&[m[0][j], m[1][j], m[2][j]], v))
     }
     fn mm(&mut self, a: &M3, b: &M3) -> M3 {
         let mut r = [[self.g.zero(); 3]; 3];
@@ -219,6 +226,47 @@ struct Composite {
 
 /// Derive the dynamics of `model` in the given mode.
 pub fn derive(model: &Model, mode: Mode) -> Result<Dynamics> {
+    let original = derive_rooted(model, mode, None)?;
+    // A spatial base with a free attitude: the reduced model does not depend on which
+    // body is the root, and rooting at the tree's centre shortens every chain. Both
+    // forms are derived and the one with fewer H+C operations is kept.
+    let spatial_free = matches!(
+        model.base,
+        Base::FreeFloating {
+            attitude: Attitude::Free
+        }
+    ) && model.planar.is_none();
+    if !spatial_free {
+        return Ok(original);
+    }
+    let root = crate::reroot::centre(model);
+    if root == 0 {
+        return Ok(original);
+    }
+    let rerooted = crate::reroot::reroot(model, root);
+    let alt = derive_rooted(&rerooted.model, mode, Some(&rerooted))?;
+    let hc_ops = |d: &Dynamics| {
+        let g = &d.graph;
+        let mut roots: Vec<Id> = d.mass.iter().flatten().copied().collect();
+        roots.extend(d.coriolis.iter().flatten());
+        g.op_count(&roots, |id| !g.is_stateful(id)).total()
+    };
+    Ok(if hc_ops(&alt) < hc_ops(&original) {
+        alt
+    } else {
+        original
+    })
+}
+
+/// The derivation, from `model.bodies[0]`. With `rerooted`, `model` is a re-rooted copy
+/// (see [`crate::reroot`]): joint coordinates are mapped back to the original indices,
+/// and the base twist and the generalized Jacobians are expressed in the original base
+/// frame.
+pub(crate) fn derive_rooted(
+    model: &Model,
+    mode: Mode,
+    rerooted: Option<&crate::reroot::Rerooted>,
+) -> Result<Dynamics> {
     let mut graph = Graph::new();
     let par: Vec<Id> = match mode {
         Mode::Parametric => (0..model.params.len()).map(|i| graph.param(i)).collect(),
@@ -291,6 +339,13 @@ pub fn derive(model: &Model, mode: Mode) -> Result<Dynamics> {
     };
     let n_kept_base = base_kept.len();
     let dof = n_kept_base + nj;
+    // `coord[k]`: the coordinate moved by body k's joint (k ≥ 1), in the user's order.
+    let coord: Vec<usize> = match rerooted {
+        Some(r) => r.coord.clone(),
+        None => (0..nb).map(|k| (n_kept_base + k).wrapping_sub(1)).collect(),
+    };
+    // The user's index of each reduced coordinate in derivation order.
+    let user_index: Vec<usize> = (0..n_kept_base).chain((1..nb).map(|k| coord[k])).collect();
 
     // 1.–2. Kinematics and inertias. With a fixed base, H, C and the velocity terms of the
     //    inverse dynamics do not depend on the root joints' positions (moving a root joint
@@ -302,12 +357,13 @@ pub fn derive(model: &Model, mode: Mode) -> Result<Dynamics> {
     let fixed_base = matches!(model.base, Base::Fixed { .. });
     let Kinematics {
         twist,
+        rot,
         pos,
         body_world,
         comp,
-    } = kinematics(&mut s, model, &par, n_kept_base, fixed_base);
+    } = kinematics(&mut s, model, &par, &coord, fixed_base);
     let true_kinematics = if matches!(model.base, Base::Fixed { gravity: Some(_) }) {
-        Some(kinematics(&mut s, model, &par, n_kept_base, false))
+        Some(kinematics(&mut s, model, &par, &coord, false))
     } else {
         None
     };
@@ -394,6 +450,7 @@ pub fn derive(model: &Model, mode: Mode) -> Result<Dynamics> {
         model,
         &base_twists,
         n_kept_base,
+        &user_index,
         &xmap,
         &twist,
         &body_world,
@@ -403,6 +460,30 @@ pub fn derive(model: &Model, mode: Mode) -> Result<Dynamics> {
         &mass,
     ));
 
+    // Results in the user's coordinate order (a permutation only when re-rooted).
+    let (mass, gravity, recursive) = {
+        let perm_vec = |v: &[Id]| -> Vec<Id> {
+            let mut out = v.to_vec();
+            for (r, &x) in v.iter().enumerate() {
+                out[user_index[r]] = x;
+            }
+            out
+        };
+        let perm_mat = |m: &[Vec<Id>]| -> Vec<Vec<Id>> {
+            let mut out = m.to_vec();
+            for (r, row) in m.iter().enumerate() {
+                out[user_index[r]] = perm_vec(row);
+            }
+            out
+        };
+        let rec = recursive.map(|r| Recursive {
+            coriolis: perm_mat(&r.coriolis),
+            inverse: perm_vec(&r.inverse),
+            bias: perm_vec(&r.bias),
+            velocities: r.velocities,
+        });
+        (perm_mat(&mass), perm_vec(&gravity), rec)
+    };
     let mut dynamics = Dynamics {
         graph,
         dof,
@@ -416,6 +497,7 @@ pub fn derive(model: &Model, mode: Mode) -> Result<Dynamics> {
         base_twist: None,
         leaf_jacobians: vec![],
         strategy: Strategy::Recursive,
+        root: rerooted.map(|_| model.bodies[0].name.clone()),
     };
     match model.strategy {
         StrategyChoice::Recursive => {}
@@ -460,16 +542,58 @@ pub fn derive(model: &Model, mode: Mode) -> Result<Dynamics> {
     }
     let mut overrides = None;
     if let Some(rec) = &recursive {
+        // The original base frame in the derivation's root frame (identity unless
+        // re-rooted), to express the base twist and J* in base-frame components.
+        let base_frame: Option<(M3, V3)> = rerooted.map(|r| {
+            let mut sym = Sym {
+                g: &mut dynamics.graph,
+            };
+            let b = r.base_body;
+            let e = sym.mconst(&r.base_frame.rotation);
+            let rb = sym.mm(&rot[b], &e);
+            let t = sym.offsets(&r.base_frame.translation, &par);
+            let rt = sym.mv(&rot[b], &t);
+            (rb, sym.vadd(&pos[b], &rt))
+        });
+        // Base-frame components of a root-frame vector.
+        let to_base = |g: &mut Graph, v: &V3| -> V3 {
+            match &base_frame {
+                Some((rb, _)) => {
+                    let mut sym = Sym { g };
+                    sym.mtv(rb, v)
+                }
+                None => *v,
+            }
+        };
         if let Base::FreeFloating { .. } = model.base {
-            let v0 = rec.velocities[0];
-            dynamics.base_twist = Some((v0.w, v0.v));
+            let (w, v) = match (&base_frame, rerooted) {
+                (Some((_, pb)), Some(r)) => {
+                    // Velocity of the base origin: v + ω × p_b (root-frame components).
+                    let t = rec.velocities[r.base_body];
+                    let g = &mut dynamics.graph;
+                    let wp = {
+                        let mut sym = Sym { g: &mut *g };
+                        sym.cross(&t.w, pb)
+                    };
+                    let lin: V3 = [0, 1, 2].map(|a| g.add(t.v[a], wp[a]));
+                    (to_base(g, &t.w), to_base(g, &lin))
+                }
+                _ => {
+                    let v0 = rec.velocities[0];
+                    (v0.w, v0.v)
+                }
+            };
+            dynamics.base_twist = Some((w, v));
         }
         if let (Base::FreeFloating { .. }, None) = (model.base, &model.planar) {
             // J*: ∂(ω_k, v_k + ω_k × p_k)/∂q̇ for every leaf body k.
-            for k in 1..nb {
-                if model.bodies.iter().any(|b| b.parent == Some(k)) {
-                    continue;
-                }
+            let leaves: Vec<usize> = match rerooted {
+                Some(r) => r.leaves.clone(),
+                None => (1..nb)
+                    .filter(|&k| !model.bodies.iter().any(|b| b.parent == Some(k)))
+                    .collect(),
+            };
+            for k in leaves {
                 let t = rec.velocities[k];
                 let g = &mut dynamics.graph;
                 let wp = {
@@ -477,7 +601,8 @@ pub fn derive(model: &Model, mode: Mode) -> Result<Dynamics> {
                     sym.cross(&t.w, &pos[k])
                 };
                 let lin: [Id; 3] = [0, 1, 2].map(|a| g.add(t.v[a], wp[a]));
-                let rows: Vec<Id> = t.w.iter().chain(lin.iter()).copied().collect();
+                let (w, lin) = (to_base(g, &t.w), to_base(g, &lin));
+                let rows: Vec<Id> = w.iter().chain(lin.iter()).copied().collect();
                 let jac: Vec<Vec<Id>> = rows
                     .iter()
                     .map(|&r| {
@@ -521,6 +646,8 @@ pub fn derive(model: &Model, mode: Mode) -> Result<Dynamics> {
 struct Kinematics {
     /// Joint twists `S_k` at the base origin (index 0 unused).
     twist: Vec<Twist>,
+    /// Body frame orientations.
+    rot: Vec<M3>,
     /// Body frame origins.
     pos: Vec<V3>,
     /// Each body's own inertia about the base origin.
@@ -536,7 +663,7 @@ fn kinematics(
     s: &mut Sym,
     model: &Model,
     par: &[Id],
-    n_kept_base: usize,
+    coord: &[usize],
     zero_roots: bool,
 ) -> Kinematics {
     let nb = model.bodies.len();
@@ -550,7 +677,7 @@ fn kinematics(
         let body = &model.bodies[k];
         let j = body.joint.as_ref().expect("joint");
         let parent = body.parent.expect("parent");
-        let qi = (n_kept_base + k - 1) as u32;
+        let qi = coord[k] as u32;
         let q = if zero_roots && parent == 0 {
             s.g.zero()
         } else {
@@ -680,6 +807,7 @@ fn kinematics(
 
     Kinematics {
         twist,
+        rot,
         pos,
         body_world,
         comp,
@@ -1005,6 +1133,7 @@ fn tree_recursive(
     model: &Model,
     base: &[Twist],
     n_kept: usize,
+    user_index: &[usize],
     momentum_map: &[Vec<Id>],
     twist: &[Twist],
     body: &[Composite],
@@ -1021,8 +1150,12 @@ fn tree_recursive(
     let nf = nbase + nj; // full coordinates
     let zero3 = [s.g.zero(); 3];
     let zero = Twist { w: zero3, v: zero3 };
-    let qd: Vec<Id> = (0..nr).map(|i| s.g.var(Var::Qd(i as u32))).collect();
-    let qdd: Vec<Id> = (0..nr).map(|i| s.g.var(Var::Qdd(i as u32))).collect();
+    let qd: Vec<Id> = (0..nr)
+        .map(|i| s.g.var(Var::Qd(user_index[i] as u32)))
+        .collect();
+    let qdd: Vec<Id> = (0..nr)
+        .map(|i| s.g.var(Var::Qdd(user_index[i] as u32)))
+        .collect();
     // Full-coordinate index of reduced coordinate r, and Z as a function.
     let full_of = |r: usize| if r < n_kept { r } else { r + ne };
     // Full velocities ν = Z q̇ᵣ.

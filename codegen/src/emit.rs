@@ -323,71 +323,174 @@ fn derived_nodes(d: &Dynamics, roots: &[Id]) -> Vec<Id> {
 }
 
 struct Functions {
+    /// Items of the `Dynamics` impl.
     items: TokenStream,
+    /// Inherent items: the bodies and AVX2 variants of dispatched functions.
+    inherent: TokenStream,
+}
+
+/// Functions with at least this many operations are compiled twice on x86-64 — for the
+/// target's baseline and with AVX2 and FMA enabled — and pick one at run time with
+/// `fxt_control::cpu::has_avx2_fma`.
+///
+/// Decision and evidence: large straight-line functions are limited by instruction
+/// fetch and decode, not arithmetic. In the SSE2 build of the 7-DOF free-floating H+C
+/// (6 398 operations, 72 kB of code) 48 % of the instructions are `movapd` register
+/// copies and spills, which the three-operand VEX encoding of AVX removes; with AVX the
+/// same source runs in 0.74 µs instead of 1.81 µs (README, "Benchmarks"). The answer is
+/// bit-identical, because Rust does not contract multiply-adds into FMAs. Below the
+/// threshold the gain is in the noise (the paper robot's H+C, 27 ns either way), and the
+/// second copy would only add compile time.
+pub const DISPATCH_MIN_OPS: usize = 1500;
+
+/// One generated function: its name, parameters (declaration and forwarding), return
+/// type and body.
+struct Method<'a> {
+    name: &'a str,
+    params: TokenStream,
+    args: TokenStream,
+    ret: TokenStream,
+    body: TokenStream,
+    ops: usize,
+}
+
+/// The `Dynamics` method for `m`, plus (when dispatched) its inherent baseline body
+/// `<name>_baseline` and AVX2 variant `<name>_avx2`.
+fn method(m: Method, prelude: &TokenStream, runtime: &TokenStream) -> (TokenStream, TokenStream) {
+    let Method {
+        name,
+        params,
+        args,
+        ret,
+        body,
+        ops,
+    } = m;
+    let ident = Ident::new(name, Span::call_site());
+    if ops < DISPATCH_MIN_OPS {
+        let item = quote! {
+            #[inline]
+            fn #ident(&self, #params) -> #ret {
+                #prelude
+                #body
+            }
+        };
+        return (item, TokenStream::new());
+    }
+    let baseline = Ident::new(&format!("{name}_baseline"), Span::call_site());
+    let avx2 = Ident::new(&format!("{name}_avx2"), Span::call_site());
+    let item = quote! {
+        #[inline]
+        fn #ident(&self, #params) -> #ret {
+            #[cfg(target_arch = "x86_64")]
+            {
+                if #runtime::cpu::has_avx2_fma() {
+                    // SAFETY: the CPU supports AVX2 and FMA (checked just above).
+                    return unsafe { self.#avx2(#args) };
+                }
+            }
+            self.#baseline(#args)
+        }
+    };
+    let doc_base = doc(&format!(
+        " [`Dynamics::{name}`] compiled for the target's baseline instruction set."
+    ));
+    let doc_avx: Vec<TokenStream> = [
+        format!(" [`Dynamics::{name}`] compiled with AVX2 and FMA enabled: the same source as"),
+        format!(" [`Self::{name}_baseline`], with bit-identical results."),
+        String::new(),
+        " # Safety".to_string(),
+        String::new(),
+        " The CPU must support AVX2 and FMA (`fxt_control::cpu::has_avx2_fma`).".to_string(),
+    ]
+    .iter()
+    .map(|l| doc(l))
+    .collect();
+    let inherent = quote! {
+        #doc_base
+        #[doc(hidden)]
+        #[inline(always)]
+        pub fn #baseline(&self, #params) -> #ret {
+            #prelude
+            #body
+        }
+        #(#doc_avx)*
+        #[doc(hidden)]
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = "avx,avx2,fma")]
+        pub unsafe fn #avx2(&self, #params) -> #ret {
+            self.#baseline(#args)
+        }
+    };
+    (item, inherent)
 }
 
 /// Emit the `Dynamics` impl body for one variant.
 fn functions(
     d: &Dynamics,
     derived: &HashMap<Id, usize>,
-    math: &TokenStream,
+    runtime: &TokenStream,
     prelude: TokenStream,
 ) -> Functions {
+    let math = quote!(#runtime::math);
+    let math = &math;
     let n = d.dof;
     let g = &d.graph;
+    let free = |id: Id| !g.is_stateful(id);
+    let ops = |roots: &[Id]| g.op_count(roots, free).total();
     let hfull: Vec<Id> = d.mass.iter().flatten().copied().collect();
     let cfull: Vec<Id> = d.coriolis.iter().flatten().copied().collect();
+    let mut methods = Vec::new();
 
     let (s, o) = body(g, &hfull, derived, math, true);
     let m = matrix(&o, n);
-    let mass = quote! {
-        #[inline]
-        fn mass_matrix(&self, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
-            #prelude
-            #(#s)*
-            #m
-        }
-    };
+    methods.push(Method {
+        name: "mass_matrix",
+        params: quote!(q: &[f64; DOF]),
+        args: quote!(q),
+        ret: quote!([[f64; DOF]; DOF]),
+        body: quote! { #(#s)* #m },
+        ops: ops(&hfull),
+    });
     let (s, o) = body(g, &cfull, derived, math, true);
     let m = matrix(&o, n);
-    let cor = quote! {
-        #[inline]
-        fn coriolis_matrix(&self, q: &[f64; DOF], qd: &[f64; DOF]) -> [[f64; DOF]; DOF] {
-            #prelude
-            #(#s)*
-            #m
-        }
-    };
+    methods.push(Method {
+        name: "coriolis_matrix",
+        params: quote!(q: &[f64; DOF], qd: &[f64; DOF]),
+        args: quote!(q, qd),
+        ret: quote!([[f64; DOF]; DOF]),
+        body: quote! { #(#s)* #m },
+        ops: ops(&cfull),
+    });
     let both: Vec<Id> = hfull.iter().chain(&cfull).copied().collect();
     let (s, o) = body(g, &both, derived, math, true);
     let mh = matrix(&o[..n * n], n);
     let mc = matrix(&o[n * n..], n);
-    let fused = quote! {
-        #[inline]
-        fn mass_and_coriolis(&self, q: &[f64; DOF], qd: &[f64; DOF]) -> ([[f64; DOF]; DOF], [[f64; DOF]; DOF]) {
-            #prelude
-            #(#s)*
-            (#mh, #mc)
-        }
-    };
+    methods.push(Method {
+        name: "mass_and_coriolis",
+        params: quote!(q: &[f64; DOF], qd: &[f64; DOF]),
+        args: quote!(q, qd),
+        ret: quote!(([[f64; DOF]; DOF], [[f64; DOF]; DOF])),
+        body: quote! { #(#s)* (#mh, #mc) },
+        ops: ops(&both),
+    });
     let (s, o) = body(g, &d.gravity, derived, math, true);
-    let grav = quote! {
-        #[inline]
-        fn gravity_torque(&self, q: &[f64; DOF]) -> [f64; DOF] {
-            #prelude
-            #(#s)*
-            [#(#o),*]
-        }
-    };
+    methods.push(Method {
+        name: "gravity_torque",
+        params: quote!(q: &[f64; DOF]),
+        args: quote!(q),
+        ret: quote!([f64; DOF]),
+        body: quote! { #(#s)* [#(#o),*] },
+        ops: ops(&d.gravity),
+    });
     let (s, o) = body(g, &d.inverse, derived, math, true);
-    let inv = quote! {
-        #[inline]
-        fn inverse_dynamics(&self, q: &[f64; DOF], qd: &[f64; DOF], qdd: &[f64; DOF]) -> [f64; DOF] {
-            #prelude
-            #(#s)*
-            [#(#o),*]
-        }
-    };
+    methods.push(Method {
+        name: "inverse_dynamics",
+        params: quote!(q: &[f64; DOF], qd: &[f64; DOF], qdd: &[f64; DOF]),
+        args: quote!(q, qd, qdd),
+        ret: quote!([f64; DOF]),
+        body: quote! { #(#s)* [#(#o),*] },
+        ops: ops(&d.inverse),
+    });
     let mut roots = d.forward.clone();
     roots.extend(&d.pivots);
     let (s, o) = body(g, &roots, derived, math, true);
@@ -401,18 +504,22 @@ fn functions(
             }
         }
     });
-    let fwd = quote! {
-        #[inline]
-        fn forward_dynamics(&self, q: &[f64; DOF], qd: &[f64; DOF], tau: &[f64; DOF]) -> Result<[f64; DOF], SingularInertia> {
-            #prelude
-            #(#s)*
-            #(#checks)*
-            Ok([#(#xs),*])
-        }
-    };
-    Functions {
-        items: quote! { #mass #cor #fused #grav #inv #fwd },
+    methods.push(Method {
+        name: "forward_dynamics",
+        params: quote!(q: &[f64; DOF], qd: &[f64; DOF], tau: &[f64; DOF]),
+        args: quote!(q, qd, tau),
+        ret: quote!(Result<[f64; DOF], SingularInertia>),
+        body: quote! { #(#s)* #(#checks)* Ok([#(#xs),*]) },
+        ops: ops(&roots),
+    });
+    let mut items = TokenStream::new();
+    let mut inherent = TokenStream::new();
+    for m in methods {
+        let (item, inh) = method(m, &prelude, runtime);
+        items.extend(item);
+        inherent.extend(inh);
     }
+    Functions { items, inherent }
 }
 
 /// Inherent methods of free-floating models: the momentum map and generalized Jacobians.
@@ -536,8 +643,15 @@ pub fn emit_module(model: &Model, derived: &Derived, opts: &EmitOptions) -> Resu
     let nd_lit = Literal::usize_unsuffixed(nd);
     let empty = HashMap::new();
     let (dstmts, douts) = body(&pd.graph, &dnodes, &empty, &math, false);
-    let par_funcs = functions(pd, &dmap, &math, quote!(let d = &self.derived;)).items;
-    let spec_funcs = functions(&derived.specialized, &empty, &math, quote!()).items;
+    let rt = quote!(#runtime);
+    let Functions {
+        items: par_funcs,
+        inherent: par_dispatch,
+    } = functions(pd, &dmap, &rt, quote!(let d = &self.derived;));
+    let Functions {
+        items: spec_funcs,
+        inherent: spec_dispatch,
+    } = functions(&derived.specialized, &empty, &rt, quote!());
     let par_inherent = inherent(pd, &dmap, &math, quote!(let d = &self.derived;));
     let spec_inherent = inherent(&derived.specialized, &empty, &math, quote!());
     let leaf_names: Vec<Literal> = derived
@@ -596,6 +710,9 @@ pub fn emit_module(model: &Model, derived: &Derived, opts: &EmitOptions) -> Resu
         format!("- Strategy for H: {strategy}."),
     ]
     .into_iter()
+    .chain(derived.specialized.root.iter().map(|r| {
+        format!("- Derivation rooted at body `{r}`, the tree's centre: the zero-momentum reduced model does not depend on the root, and this one needs fewer operations than the base.")
+    }))
     .chain(snapped)
     .chain([
         format!(
@@ -687,6 +804,7 @@ pub fn emit_module(model: &Model, derived: &Derived, opts: &EmitOptions) -> Resu
                 }
 
                 #par_inherent
+                #par_dispatch
             }
 
             impl Default for Model {
@@ -708,6 +826,7 @@ pub fn emit_module(model: &Model, derived: &Derived, opts: &EmitOptions) -> Resu
 
             impl Specialized {
                 #spec_inherent
+                #spec_dispatch
             }
 
             impl Dynamics<DOF> for Specialized {

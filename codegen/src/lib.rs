@@ -24,6 +24,7 @@ pub mod error;
 pub mod expr;
 pub mod linalg;
 pub mod model;
+mod reroot;
 pub mod trig;
 
 pub use builder::Builder;

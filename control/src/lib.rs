@@ -48,6 +48,7 @@
 #![cfg_attr(not(feature = "std"), no_std)]
 #![forbid(unsafe_code)]
 
+pub mod cpu;
 pub mod dynamics;
 pub mod math;
 

@@ -119,6 +119,15 @@ fn bench_free_floating(c: &mut Criterion) {
             black_box(snapped.mass_and_coriolis(black_box(q), black_box(qd)))
         })
     });
+    // The same generated code without the run-time AVX2 dispatch (the SSE2 baseline
+    // that a CPU without AVX2 runs; see `fxt_control::cpu`).
+    g.bench_function("generated_specialized_baseline_isa", |b| {
+        b.iter(|| {
+            i = (i + 1) % states.len();
+            let (q, qd) = &states[i];
+            black_box(m.mass_and_coriolis_baseline(black_box(q), black_box(qd)))
+        })
+    });
     g.finish();
 }
 
