@@ -10,6 +10,12 @@
 //!    for everything but gravity: `H`, `C` and the velocity terms do not depend on their
 //!    positions, and this drops one rotation from every chain (iiwa: H+C 3138 → 2633
 //!    operations, one `sin_cos` fewer).
+//!    With a spatial free-floating base and a free attitude, [`derive`] also derives the
+//!    model rooted at the tree's centre ([`crate::reroot`]): the zero-momentum reduced
+//!    model does not depend on which body is the root, and a chain rooted at its middle is
+//!    half as deep (floating_7dof: H+C 7 326 → 6 359 operations). The form with fewer
+//!    H+C operations is kept; coordinates keep the user's order, and the momentum map and
+//!    the generalized Jacobians are expressed in the original base frame.
 //! 2. **Composite inertias** (the backward pass of the composite-rigid-body algorithm):
 //!    for every subtree, its mass, first moment and rotational inertia about the base
 //!    origin, in the base frame.

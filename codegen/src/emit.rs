@@ -335,12 +335,13 @@ struct Functions {
 ///
 /// Decision and evidence: large straight-line functions are limited by instruction
 /// fetch and decode, not arithmetic. In the SSE2 build of the 7-DOF free-floating H+C
-/// (6 398 operations, 72 kB of code) 48 % of the instructions are `movapd` register
-/// copies and spills, which the three-operand VEX encoding of AVX removes; with AVX the
-/// same source runs in 0.74 µs instead of 1.81 µs (README, "Benchmarks"). The answer is
-/// bit-identical, because Rust does not contract multiply-adds into FMAs. Below the
-/// threshold the gain is in the noise (the paper robot's H+C, 27 ns either way), and the
-/// second copy would only add compile time.
+/// (measured before re-rooting, with `angle_tolerance`: 6 398 operations, 72 kB of code)
+/// 48 % of the 11 251 instructions are `movapd` register copies and spills, which the
+/// three-operand VEX encoding of AVX removes; with AVX2 the same source ran in 0.82 µs
+/// instead of 1.81 µs (`cargo bench -p fxt-tests --bench dynamics`). The results are
+/// bit-identical, because Rust does not contract multiply-adds into FMAs
+/// (`tests/tests/dispatch.rs`). Below the threshold the gain is in the noise (the paper
+/// robot's H+C took 26–27 ns either way), and the second copy would only add compile time.
 pub const DISPATCH_MIN_OPS: usize = 1500;
 
 /// One generated function: its name, parameters (declaration and forwarding), return
