@@ -86,6 +86,17 @@ pub struct Dynamics {
     pub root: Option<String>,
 }
 
+impl Dynamics {
+    /// Operations of `H` and `C` evaluated together (shared subexpressions once,
+    /// parameter-only work free).
+    pub fn mass_and_coriolis_ops(&self) -> usize {
+        let g = &self.graph;
+        let mut roots: Vec<Id> = self.mass.iter().flatten().copied().collect();
+        roots.extend(self.coriolis.iter().flatten());
+        g.op_count(&roots, |id| !g.is_stateful(id)).total()
+    }
+}
+
 /// Derivation strategy for `H` (chosen per model by operation count).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Strategy {
@@ -251,17 +262,13 @@ pub fn derive(model: &Model, mode: Mode) -> Result<Dynamics> {
     }
     let rerooted = crate::reroot::reroot(model, root);
     let alt = derive_rooted(&rerooted.model, mode, Some(&rerooted))?;
-    let hc_ops = |d: &Dynamics| {
-        let g = &d.graph;
-        let mut roots: Vec<Id> = d.mass.iter().flatten().copied().collect();
-        roots.extend(d.coriolis.iter().flatten());
-        g.op_count(&roots, |id| !g.is_stateful(id)).total()
-    };
-    Ok(if hc_ops(&alt) < hc_ops(&original) {
-        alt
-    } else {
-        original
-    })
+    Ok(
+        if alt.mass_and_coriolis_ops() < original.mass_and_coriolis_ops() {
+            alt
+        } else {
+            original
+        },
+    )
 }
 
 /// The derivation, from `model.bodies[0]`. With `rerooted`, `model` is a re-rooted copy
@@ -348,7 +355,15 @@ pub(crate) fn derive_rooted(
     // `coord[k]`: the coordinate moved by body k's joint (k ≥ 1), in the user's order.
     let coord: Vec<usize> = match rerooted {
         Some(r) => r.coord.clone(),
-        None => (0..nb).map(|k| (n_kept_base + k).wrapping_sub(1)).collect(),
+        None => (0..nb)
+            .map(|k| {
+                if k == 0 {
+                    usize::MAX
+                } else {
+                    n_kept_base + k - 1
+                }
+            })
+            .collect(),
     };
     // The user's index of each reduced coordinate in derivation order.
     let user_index: Vec<usize> = (0..n_kept_base).chain((1..nb).map(|k| coord[k])).collect();
@@ -548,66 +563,44 @@ pub(crate) fn derive_rooted(
     }
     let mut overrides = None;
     if let Some(rec) = &recursive {
-        // The original base frame in the derivation's root frame (identity unless
-        // re-rooted), to express the base twist and J* in base-frame components.
-        let base_frame: Option<(M3, V3)> = rerooted.map(|r| {
+        // The original base frame in the derivation's root frame (the root itself
+        // unless re-rooted), to express the base twist and J* in base-frame components.
+        let (base_rot, base_pos) = {
             let mut sym = Sym {
                 g: &mut dynamics.graph,
             };
-            let b = r.base_body;
-            let e = sym.mconst(&r.base_frame.rotation);
-            let rb = sym.mm(&rot[b], &e);
-            let t = sym.offsets(&r.base_frame.translation, &par);
-            let rt = sym.mv(&rot[b], &t);
-            (rb, sym.vadd(&pos[b], &rt))
-        });
-        // Base-frame components of a root-frame vector.
-        let to_base = |g: &mut Graph, v: &V3| -> V3 {
-            match &base_frame {
-                Some((rb, _)) => {
-                    let mut sym = Sym { g };
-                    sym.mtv(rb, v)
+            match rerooted {
+                Some(r) => {
+                    let b = r.base_body;
+                    let e = sym.mconst(&r.base_frame.rotation);
+                    let t = sym.offsets(&r.base_frame.translation, &par);
+                    let rt = sym.mv(&rot[b], &t);
+                    (sym.mm(&rot[b], &e), sym.vadd(&pos[b], &rt))
                 }
-                None => *v,
+                None => (rot[0], pos[0]),
             }
         };
+        // `(ω, velocity of the point p)` of a body twist, in base-frame components.
+        let point_twist = |g: &mut Graph, t: &Twist, p: &V3| -> (V3, V3) {
+            let mut sym = Sym { g };
+            let wp = sym.cross(&t.w, p);
+            let lin = sym.vadd(&t.v, &wp);
+            (sym.mtv(&base_rot, &t.w), sym.mtv(&base_rot, &lin))
+        };
         if let Base::FreeFloating { .. } = model.base {
-            let (w, v) = match (&base_frame, rerooted) {
-                (Some((_, pb)), Some(r)) => {
-                    // Velocity of the base origin: v + ω × p_b (root-frame components).
-                    let t = rec.velocities[r.base_body];
-                    let g = &mut dynamics.graph;
-                    let wp = {
-                        let mut sym = Sym { g: &mut *g };
-                        sym.cross(&t.w, pb)
-                    };
-                    let lin: V3 = [0, 1, 2].map(|a| g.add(t.v[a], wp[a]));
-                    (to_base(g, &t.w), to_base(g, &lin))
-                }
-                _ => {
-                    let v0 = rec.velocities[0];
-                    (v0.w, v0.v)
-                }
-            };
-            dynamics.base_twist = Some((w, v));
+            let base_body = rerooted.map_or(0, |r| r.base_body);
+            let t = rec.velocities[base_body];
+            dynamics.base_twist = Some(point_twist(&mut dynamics.graph, &t, &base_pos));
         }
         if let (Base::FreeFloating { .. }, None) = (model.base, &model.planar) {
             // J*: ∂(ω_k, v_k + ω_k × p_k)/∂q̇ for every leaf body k.
-            let leaves: Vec<usize> = match rerooted {
+            let leaves = match rerooted {
                 Some(r) => r.leaves.clone(),
-                None => (1..nb)
-                    .filter(|&k| !model.bodies.iter().any(|b| b.parent == Some(k)))
-                    .collect(),
+                None => crate::reroot::leaves(model),
             };
             for k in leaves {
-                let t = rec.velocities[k];
                 let g = &mut dynamics.graph;
-                let wp = {
-                    let mut sym = Sym { g: &mut *g };
-                    sym.cross(&t.w, &pos[k])
-                };
-                let lin: [Id; 3] = [0, 1, 2].map(|a| g.add(t.v[a], wp[a]));
-                let (w, lin) = (to_base(g, &t.w), to_base(g, &lin));
+                let (w, lin) = point_twist(g, &rec.velocities[k], &pos[k]);
                 let rows: Vec<Id> = w.iter().chain(lin.iter()).copied().collect();
                 let jac: Vec<Vec<Id>> = rows
                     .iter()

@@ -59,13 +59,12 @@ pub fn stats(d: &Dynamics) -> Stats {
     let free = |id: Id| !g.is_stateful(id);
     let h = upper(&d.mass);
     let c: Vec<Id> = d.coriolis.iter().flatten().copied().collect();
-    let hc: Vec<Id> = h.iter().chain(&c).copied().collect();
     let mut fwd = d.forward.clone();
     fwd.extend(&d.pivots);
     Stats {
         mass_matrix: g.op_count(&h, free).total(),
         coriolis_matrix: g.op_count(&c, free).total(),
-        mass_and_coriolis: g.op_count(&hc, free).total(),
+        mass_and_coriolis: d.mass_and_coriolis_ops(),
         inverse_dynamics: g.op_count(&d.inverse, free).total(),
         forward_dynamics: g.op_count(&fwd, free).total(),
     }
@@ -436,8 +435,7 @@ fn functions(
     let math = &math;
     let n = d.dof;
     let g = &d.graph;
-    let free = |id: Id| !g.is_stateful(id);
-    let ops = |roots: &[Id]| g.op_count(roots, free).total();
+    let st = stats(d);
     let hfull: Vec<Id> = d.mass.iter().flatten().copied().collect();
     let cfull: Vec<Id> = d.coriolis.iter().flatten().copied().collect();
     let mut methods = Vec::new();
@@ -450,7 +448,7 @@ fn functions(
         args: quote!(q),
         ret: quote!([[f64; DOF]; DOF]),
         body: quote! { #(#s)* #m },
-        ops: ops(&hfull),
+        ops: st.mass_matrix,
     });
     let (s, o) = body(g, &cfull, derived, math, true);
     let m = matrix(&o, n);
@@ -460,7 +458,7 @@ fn functions(
         args: quote!(q, qd),
         ret: quote!([[f64; DOF]; DOF]),
         body: quote! { #(#s)* #m },
-        ops: ops(&cfull),
+        ops: st.coriolis_matrix,
     });
     let both: Vec<Id> = hfull.iter().chain(&cfull).copied().collect();
     let (s, o) = body(g, &both, derived, math, true);
@@ -472,7 +470,7 @@ fn functions(
         args: quote!(q, qd),
         ret: quote!(([[f64; DOF]; DOF], [[f64; DOF]; DOF])),
         body: quote! { #(#s)* (#mh, #mc) },
-        ops: ops(&both),
+        ops: st.mass_and_coriolis,
     });
     let (s, o) = body(g, &d.gravity, derived, math, true);
     methods.push(Method {
@@ -481,7 +479,7 @@ fn functions(
         args: quote!(q),
         ret: quote!([f64; DOF]),
         body: quote! { #(#s)* [#(#o),*] },
-        ops: ops(&d.gravity),
+        ops: g.op_count(&d.gravity, |id| !g.is_stateful(id)).total(),
     });
     let (s, o) = body(g, &d.inverse, derived, math, true);
     methods.push(Method {
@@ -490,7 +488,7 @@ fn functions(
         args: quote!(q, qd, qdd),
         ret: quote!([f64; DOF]),
         body: quote! { #(#s)* [#(#o),*] },
-        ops: ops(&d.inverse),
+        ops: st.inverse_dynamics,
     });
     let mut roots = d.forward.clone();
     roots.extend(&d.pivots);
@@ -511,7 +509,7 @@ fn functions(
         args: quote!(q, qd, tau),
         ret: quote!(Result<[f64; DOF], SingularInertia>),
         body: quote! { #(#s)* #(#checks)* Ok([#(#xs),*]) },
-        ops: ops(&roots),
+        ops: st.forward_dynamics,
     });
     let mut items = TokenStream::new();
     let mut inherent = TokenStream::new();

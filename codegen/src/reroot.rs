@@ -111,6 +111,13 @@ pub(crate) fn centre(model: &Model) -> usize {
     best.1
 }
 
+/// Bodies without children (in `model`'s order).
+pub(crate) fn leaves(model: &Model) -> Vec<usize> {
+    (1..model.bodies.len())
+        .filter(|&k| !model.bodies.iter().any(|b| b.parent == Some(k)))
+        .collect()
+}
+
 fn adjacency(model: &Model) -> Vec<Vec<usize>> {
     let nb = model.bodies.len();
     let mut adj = vec![Vec::new(); nb];
@@ -240,10 +247,7 @@ pub(crate) fn reroot(model: &Model, root: usize) -> Rerooted {
             }
         })
         .collect();
-    let leaves = (1..nb)
-        .filter(|&k| !bodies.iter().any(|b| b.parent == Some(k)))
-        .map(|k| new_index[k])
-        .collect();
+    let leaves = leaves(model).into_iter().map(|k| new_index[k]).collect();
     let mut rerooted = model.clone();
     rerooted.bodies = new_bodies;
     Rerooted {
