@@ -385,14 +385,17 @@ pub fn model_names() -> String {
 /// Loads `path` for the generated model `model` and checks it.
 pub fn check_file(model: &str, path: &Path, o: &CheckOptions) -> Result<CheckReport, CheckError> {
     if let Some(d) = &o.disturbance {
-        if d.t_max
-            .iter()
-            .chain(&d.t_rate_max)
-            .any(|v| !(v.is_finite() && *v >= 0.0))
-        {
-            return Err(CheckError::Option(
-                "disturbance bounds must be finite and >= 0".into(),
-            ));
+        for (name, values) in [("--t-bound", &d.t_max), ("--t-rate-bound", &d.t_rate_max)] {
+            if let Some((i, v)) = values
+                .iter()
+                .enumerate()
+                .find(|(_, v)| !(v.is_finite() && **v >= 0.0))
+            {
+                return Err(CheckError::Option(format!(
+                    "{name}: value {} is {v}; disturbance bounds must be finite and >= 0",
+                    i + 1
+                )));
+            }
         }
     }
     let r = fxt_generated::with_model!(model, m => {
@@ -607,10 +610,10 @@ pub struct CheckArgs {
     pub eta_s: f64,
     /// Bound on |T| (Assumption 1): one value or one per coordinate, comma-separated.
     /// Estimated from the model if absent.
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub t_bound: Option<Vec<f64>>,
     /// Bound on |dT/dt| (Assumption 2): one value or one per coordinate. Estimated if absent.
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub t_rate_bound: Option<Vec<f64>>,
     /// Position margin around the reference for the estimate (rad).
     #[arg(long, default_value_t = 0.3)]
@@ -676,22 +679,23 @@ pub fn check_command(a: &CheckArgs) -> Result<(), Box<dyn std::error::Error>> {
     if r.disturbance.source == "estimated" && (a.t_bound.is_some() || a.t_rate_bound.is_some()) {
         let mut d = r.disturbance.bounds.clone();
         let n = r.dof;
-        let fill = |v: &Option<Vec<f64>>, into: &mut Vec<f64>| -> Result<(), CheckError> {
-            if let Some(v) = v {
-                *into = match v.len() {
-                    1 => vec![v[0]; n],
-                    l if l == n => v.clone(),
-                    l => {
-                        return Err(CheckError::Option(format!(
-                            "{l} values given; the model has {n} coordinates"
-                        )))
-                    }
-                };
-            }
-            Ok(())
-        };
-        fill(&a.t_bound, &mut d.t_max)?;
-        fill(&a.t_rate_bound, &mut d.t_rate_max)?;
+        let fill =
+            |name: &str, v: &Option<Vec<f64>>, into: &mut Vec<f64>| -> Result<(), CheckError> {
+                if let Some(v) = v {
+                    *into = match v.len() {
+                        1 => vec![v[0]; n],
+                        l if l == n => v.clone(),
+                        l => {
+                            return Err(CheckError::Option(format!(
+                                "{name} has {l} values; the model has {n} coordinates"
+                            )))
+                        }
+                    };
+                }
+                Ok(())
+            };
+        fill("--t-bound", &a.t_bound, &mut d.t_max)?;
+        fill("--t-rate-bound", &a.t_rate_bound, &mut d.t_rate_max)?;
         let o = CheckOptions {
             disturbance: Some(d),
             ..o

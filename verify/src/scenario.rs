@@ -915,11 +915,18 @@ impl Scenario {
         for s in sets {
             apply_set(&mut table, s, file)?;
         }
-        let text = toml::to_string(&table).map_err(|e| ScenarioError::Parse {
+        let merged = toml::to_string(&table).map_err(|e| ScenarioError::Parse {
             file: file.to_string(),
             message: e.to_string(),
         })?;
-        Self::from_toml_str(&text, &format!("{file} (with --set)"))
+        // Errors name the file and say that flags changed it (an error in an override
+        // names its own key); with no file text, everything came from the command line.
+        let label = if text.trim().is_empty() {
+            file.to_string()
+        } else {
+            format!("{file} (with command-line overrides)")
+        };
+        Self::from_toml_str(&merged, &label)
     }
 
     /// As TOML text.

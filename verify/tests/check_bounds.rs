@@ -233,3 +233,46 @@ fn cli_bad_gain_file_stops_with_field_and_value() {
     let out = run(&["check", "--model", "nope", "--gains", f.to_str().unwrap()]);
     assert!(String::from_utf8_lossy(&out.stderr).contains("unknown model"));
 }
+
+/// Negative numbers given as flag values reach the range checks, which name the flag,
+/// the position and the value, instead of being read as unknown flags by the parser.
+#[test]
+fn cli_negative_flag_values_get_range_errors() {
+    let p = table2_path();
+    let p = p.to_str().unwrap();
+    for (args, want) in [
+        (
+            &["--t-bound", "-1,2,3"][..],
+            "--t-bound: value 1 is -1; disturbance bounds must be finite and >= 0",
+        ),
+        (
+            &["--t-rate-bound", "2,-0.5,1"][..],
+            "--t-rate-bound: value 2 is -0.5",
+        ),
+        (
+            &["--t-rate-bound", "2,1"][..],
+            "--t-rate-bound has 2 values; the model has 3 coordinates",
+        ),
+        (
+            &["--nominal-factor", "-2"][..],
+            "--nominal-factor -2 must be in (0, 1]",
+        ),
+    ] {
+        let mut all = vec!["check", "--gains", p];
+        all.extend_from_slice(args);
+        let out = run(&all);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{args:?} succeeded");
+        assert!(err.contains(want), "{args:?}: {err}");
+    }
+    // A negative proof constant is not a parse error either: it is reported as the
+    // violated condition it is.
+    let out = run(&["check", "--gains", p, "--gamma0", "-0.5"]);
+    assert!(!out.status.success());
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("[FAIL] constants.gamma0"),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}

@@ -214,13 +214,16 @@ fn reproduce_json_has_the_documented_shape() {
     assert_eq!(v["cases"][0]["case"], 3);
 }
 
-/// Non-finite numbers given as flags reach the scenario's validation (which names the
-/// field and value), not the TOML parser; `--gains` loads a gain file.
+/// Non-finite and negative numbers given as flags reach the scenario's validation (which
+/// names the field and value), not the TOML parser or clap's flag parsing; `--gains`
+/// loads a gain file.
 #[test]
 fn flags_are_validated_like_file_fields() {
     for (args, want) in [
         (&["--duration", "nan"][..], "duration = NaN: must be finite"),
         (&["--dt=inf"][..], "simulation.dt = inf: must be finite"),
+        (&["--dt", "-1"][..], "simulation.dt = -1"),
+        (&["--duration", "-2.5"][..], "duration = -2.5"),
         (&["--e0=0.1,nan,0"][..], "initial.e = NaN: must be finite"),
         (&["--gains", "no-such-gains.toml"][..], "gains.file: "),
     ] {

@@ -5,7 +5,7 @@
 //! - `verify bench --model <name> [--json]`: ns per call of each generated function.
 //! - `verify models`: the generated models.
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use fxt_control::Dynamics;
 use std::process::ExitCode;
 use std::time::Duration;
@@ -97,9 +97,29 @@ fn restore_sigpipe() {
     }
 }
 
+/// Lets every option that takes a value accept a negative number (`--dt -1`,
+/// `--nominal-factor -0.5`), in every subcommand, so that the value reaches validation,
+/// which names the field and says what is allowed. Without it clap reads `-1` as an
+/// unknown flag and suggests `-- -1`, which would not work either.
+fn allow_negative_numbers(cmd: clap::Command) -> clap::Command {
+    cmd.mut_args(|a| {
+        if a.get_action().takes_values() {
+            a.allow_negative_numbers(true)
+        } else {
+            a
+        }
+    })
+    .mut_subcommands(allow_negative_numbers)
+}
+
+fn parse_cli() -> Cli {
+    let matches = allow_negative_numbers(Cli::command()).get_matches();
+    Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit())
+}
+
 fn main() -> ExitCode {
     restore_sigpipe();
-    match run(Cli::parse()) {
+    match run(parse_cli()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");
