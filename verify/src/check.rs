@@ -410,21 +410,22 @@ pub fn check_file(model: &str, path: &Path, o: &CheckOptions) -> Result<CheckRep
 fn broadcast_disturbance<const N: usize>(o: &CheckOptions) -> Result<CheckOptions, CheckError> {
     let mut o = o.clone();
     if let Some(d) = &mut o.disturbance {
-        for (name, v) in [
-            ("--t-bound", &mut d.t_max),
-            ("--t-rate-bound", &mut d.t_rate_max),
-        ] {
-            if v.len() == 1 {
-                *v = vec![v[0]; N];
-            } else if v.len() != N {
-                return Err(CheckError::Option(format!(
-                    "{name} has {} values; the model has {N} coordinates",
-                    v.len()
-                )));
-            }
-        }
+        d.t_max = per_coordinate("--t-bound", &d.t_max, N)?;
+        d.t_rate_max = per_coordinate("--t-rate-bound", &d.t_rate_max, N)?;
     }
     Ok(o)
+}
+
+/// The values of flag `name` for `n` coordinates: one value is repeated, `n` are kept,
+/// any other count is an error naming the flag.
+fn per_coordinate(name: &str, v: &[f64], n: usize) -> Result<Vec<f64>, CheckError> {
+    match v.len() {
+        1 => Ok(vec![v[0]; n]),
+        l if l == n => Ok(v.to_vec()),
+        l => Err(CheckError::Option(format!(
+            "{name} has {l} values; the model has {n} coordinates"
+        ))),
+    }
 }
 
 /// `x` with at most 6 decimals, trailing zeros trimmed.
@@ -679,23 +680,12 @@ pub fn check_command(a: &CheckArgs) -> Result<(), Box<dyn std::error::Error>> {
     if r.disturbance.source == "estimated" && (a.t_bound.is_some() || a.t_rate_bound.is_some()) {
         let mut d = r.disturbance.bounds.clone();
         let n = r.dof;
-        let fill =
-            |name: &str, v: &Option<Vec<f64>>, into: &mut Vec<f64>| -> Result<(), CheckError> {
-                if let Some(v) = v {
-                    *into = match v.len() {
-                        1 => vec![v[0]; n],
-                        l if l == n => v.clone(),
-                        l => {
-                            return Err(CheckError::Option(format!(
-                                "{name} has {l} values; the model has {n} coordinates"
-                            )))
-                        }
-                    };
-                }
-                Ok(())
-            };
-        fill("--t-bound", &a.t_bound, &mut d.t_max)?;
-        fill("--t-rate-bound", &a.t_rate_bound, &mut d.t_rate_max)?;
+        if let Some(v) = &a.t_bound {
+            d.t_max = per_coordinate("--t-bound", v, n)?;
+        }
+        if let Some(v) = &a.t_rate_bound {
+            d.t_rate_max = per_coordinate("--t-rate-bound", v, n)?;
+        }
         let o = CheckOptions {
             disturbance: Some(d),
             ..o
