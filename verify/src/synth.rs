@@ -945,7 +945,7 @@ pub struct SynthArgs {
     #[arg(long, value_enum, default_value_t = Objective::Sum)]
     pub objective: Objective,
     /// Weights of the decision gains, e.g. `K4=2,L1=0.5` (default 1 each).
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    #[arg(long, value_delimiter = ',')]
     pub weights: Vec<String>,
     /// Template gain file for the exponents and the gains no bound involves (default:
     /// Table 2 with B1 moved inside its bound).
