@@ -9,7 +9,7 @@
 use crate::derive::{self, Dynamics, Mode, Strategy};
 use crate::error::{Error, Result};
 use crate::expr::{Graph, Id, Node, Var};
-use crate::model::{Base, Model};
+use crate::model::{Base, JointKind, Model};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
 use std::collections::HashMap;
@@ -596,6 +596,7 @@ pub fn emit_module(model: &Model, derived: &Derived, opts: &EmitOptions) -> Resu
         .collect();
     let dof_lit = Literal::usize_unsuffixed(n);
     let np_lit = Literal::usize_unsuffixed(np);
+    let coordinate_info = coordinate_info(model, &runtime);
 
     // Params struct.
     let fields: Vec<Ident> = model
@@ -661,6 +662,7 @@ pub fn emit_module(model: &Model, derived: &Derived, opts: &EmitOptions) -> Resu
         .collect();
     let nleaf = Literal::usize_unsuffixed(leaf_names.len());
     let sha = Literal::string(&model.source_sha256);
+    let model_name = Literal::string(&model.name);
 
     let st = stats(&derived.specialized);
     let strategy = match derived.specialized.strategy {
@@ -741,6 +743,8 @@ pub fn emit_module(model: &Model, derived: &Derived, opts: &EmitOptions) -> Resu
             pub const SOURCE_SHA256: &str = #sha;
             /// Leaf links with a generalized Jacobian (spatial free-floating models).
             pub const LEAF_LINKS: [&str; #nleaf] = [#(#leaf_names),*];
+            /// Each coordinate's unit and the URDF's `<limit>` for it.
+            pub const COORDINATE_INFO: [#runtime::CoordinateInfo; DOF] = [#(#coordinate_info),*];
 
             /// Every inertial and geometric number of the model (orientations are
             /// structural and folded in). `Params::default()` is the URDF.
@@ -834,9 +838,67 @@ pub fn emit_module(model: &Model, derived: &Derived, opts: &EmitOptions) -> Resu
                 }
                 #spec_funcs
             }
+
+            /// This module as a `GeneratedModel` (of the runtime crate), for code that is
+            /// generic over models.
+            #[derive(Clone, Copy, Debug, Default)]
+            pub struct Generated;
+
+            impl #runtime::GeneratedModel<DOF> for Generated {
+                const NAME: &'static str = #model_name;
+                const COORDINATES: [#runtime::CoordinateInfo; DOF] = COORDINATE_INFO;
+                const SOURCE_SHA256: &'static str = SOURCE_SHA256;
+                const PARAM_NAMES: &'static [&'static str] = &Params::FIELD_NAMES;
+                const URDF_PARAMS: &'static [f64] = &[#(#values),*];
+                type Specialized = Specialized;
+                type Parametric = Model;
+                fn parametric(values: &[f64], inertia_scale: f64) -> Option<Model> {
+                    let a: [f64; PARAM_COUNT] = values.try_into().ok()?;
+                    Some(Model::new(Params::from_array(a).with_inertia_scaled(inertia_scale)))
+                }
+            }
         }
     };
     Ok(tokens)
+}
+
+/// `CoordinateInfo` literals of every coordinate (names and numbers as data: escaped
+/// string literals and f64 literals, never pasted tokens).
+fn coordinate_info(model: &Model, runtime: &syn::Path) -> Vec<TokenStream> {
+    let opt = |v: Option<f64>| match v {
+        Some(x) => {
+            let x = lit_f64(x);
+            quote!(Some(#x))
+        }
+        None => quote!(None),
+    };
+    model
+        .coordinate_names()
+        .iter()
+        .zip(model.coordinate_limits())
+        .map(|(name, (kind, lim))| {
+            let name = Literal::string(name);
+            let kind = match kind {
+                JointKind::Revolute => quote!(#runtime::CoordinateKind::Angle),
+                JointKind::Prismatic => quote!(#runtime::CoordinateKind::Length),
+            };
+            let limits = match lim.position {
+                Some((lo, hi)) => {
+                    let (lo, hi) = (lit_f64(lo), lit_f64(hi));
+                    quote!(Some((#lo, #hi)))
+                }
+                None => quote!(None),
+            };
+            let (effort, velocity) = (opt(lim.effort), opt(lim.velocity));
+            quote!(#runtime::CoordinateInfo {
+                name: #name,
+                kind: #kind,
+                limits: #limits,
+                effort: #effort,
+                velocity: #velocity,
+            })
+        })
+        .collect()
 }
 
 /// Indices of mass and inertia-tensor parameters (for `with_inertia_scaled`).

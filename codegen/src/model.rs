@@ -132,6 +132,18 @@ pub struct MovableJoint {
     pub rotation: Mat3,
     /// Position of the joint frame origin in the parent body frame.
     pub translation: Vec<Offset>,
+    /// The URDF's `<limit>`, as far as it states one.
+    pub limits: JointLimits,
+}
+
+/// A joint's `<limit>` element: position limits (revolute and prismatic joints with
+/// `lower < upper`), effort and velocity (when positive). Continuous joints have no
+/// position limits whatever the element says.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct JointLimits {
+    pub position: Option<(f64, f64)>,
+    pub effort: Option<f64>,
+    pub velocity: Option<f64>,
 }
 
 /// A rigid moving body: a link with a movable joint (or the base) plus every link merged
@@ -218,6 +230,23 @@ impl Model {
                 .clone()
         }));
         names
+    }
+
+    /// Kind and `<limit>` of each coordinate, in [`Model::coordinate_names`] order (a
+    /// planar base attitude is an unlimited angle).
+    pub fn coordinate_limits(&self) -> Vec<(JointKind, JointLimits)> {
+        let mut out = Vec::new();
+        if let Base::FreeFloating {
+            attitude: Attitude::Actuated,
+        } = self.base
+        {
+            out.push((JointKind::Revolute, JointLimits::default()));
+        }
+        out.extend(self.bodies[1..].iter().map(|b| {
+            let j = b.joint.as_ref().expect("non-base body has a joint");
+            (j.kind, j.limits)
+        }));
+        out
     }
 
     /// Degrees of freedom of the reduced model.
@@ -437,6 +466,43 @@ fn check_finite(path: &Path, element: &str, what: &str, values: &[f64]) -> Resul
 /// Parse and validate a URDF given as text. `path` is used in messages only.
 pub fn from_urdf_str(name: &str, text: &str, path: &Path, base: Base) -> Result<Model> {
     from_urdf_str_with(name, text, path, base, linalg::DEFAULT_ANGLE_TOLERANCE)
+}
+
+/// The `<limit>` of a movable joint. URDF requires `<limit>` on revolute and prismatic
+/// joints, but a missing element reads as all zeros, so `lower = upper` (and a
+/// non-positive effort or velocity) means "not stated". Values must be finite, and
+/// `lower ≤ upper`.
+fn joint_limits(path: &Path, el: &str, j: &urdf_rs::Joint) -> Result<JointLimits> {
+    let l = &j.limit;
+    let err = |message: String| Error::Model {
+        path: path.to_path_buf(),
+        element: el.to_string(),
+        message,
+    };
+    for (name, v) in [
+        ("lower", l.lower),
+        ("upper", l.upper),
+        ("effort", l.effort),
+        ("velocity", l.velocity),
+    ] {
+        if !v.is_finite() {
+            return Err(err(format!(
+                "<limit {name}=\"{v}\"> is not a finite number"
+            )));
+        }
+    }
+    if l.lower > l.upper {
+        return Err(err(format!(
+            "<limit lower=\"{}\" upper=\"{}\">: lower is above upper",
+            l.lower, l.upper
+        )));
+    }
+    let limited = j.joint_type != urdf_rs::JointType::Continuous && l.lower < l.upper;
+    Ok(JointLimits {
+        position: limited.then_some((l.lower, l.upper)),
+        effort: (l.effort > 0.0).then_some(l.effort),
+        velocity: (l.velocity > 0.0).then_some(l.velocity),
+    })
 }
 
 /// [`from_urdf_str`] with `rpy` angles snapped to multiples of π/2 within `tol` rad.
@@ -660,6 +726,7 @@ pub fn from_urdf_str_with(
                                 ),
                             ));
                         }
+                        let limits = joint_limits(path, &el, j)?;
                         moves[l] = true;
                         bodies.push(Body {
                             name: lname.clone(),
@@ -670,6 +737,7 @@ pub fn from_urdf_str_with(
                                 axis: [a[0] / n, a[1] / n, a[2] / n],
                                 rotation: rot,
                                 translation: trans,
+                                limits,
                             }),
                             parts: Vec::new(),
                         });

@@ -176,6 +176,7 @@ pub(crate) fn reroot(model: &Model, root: usize) -> Rerooted {
                     axis: j.axis.map(|x| -x),
                     rotation: origin.rotation,
                     translation: origin.translation.clone(),
+                    limits: j.limits,
                 },
                 n - 1,
             ));
@@ -191,6 +192,7 @@ pub(crate) fn reroot(model: &Model, root: usize) -> Rerooted {
                     axis: j.axis,
                     rotation: origin.rotation,
                     translation: origin.translation,
+                    limits: j.limits,
                 },
                 b - 1,
             ));

@@ -470,3 +470,36 @@ fn too_large_for_the_expanded_strategy_gets_a_hint() {
         ],
     );
 }
+
+#[test]
+fn joint_limits_are_read_and_checked() {
+    // Read: lower < upper gives position limits; a continuous joint has none.
+    let c = Case::new("limits");
+    c.write(
+        "robot.urdf",
+        &robot(&[
+            link("base"),
+            link("a"),
+            link("b"),
+            joint("j1", "revolute", "base", "a"),
+            joint("j2", "continuous", "a", "b"),
+        ]),
+    );
+    let m = c.write("robot.toml", "urdf = \"robot.urdf\"\nbase = \"fixed\"\n");
+    let lim = model::load(&m).expect("loads").coordinate_limits();
+    assert_eq!(lim[0].1.position, Some((-1.0, 1.0)));
+    assert_eq!((lim[0].1.effort, lim[0].1.velocity), (Some(1.0), Some(1.0)));
+    assert_eq!(lim[1].1.position, None, "continuous joints are unlimited");
+    // Checked: lower above upper names the joint and both values.
+    let bad = robot(&[
+        link("base"),
+        link("a"),
+        joint("j1", "revolute", "base", "a")
+            .replace("lower=\"-1\" upper=\"1\"", "lower=\"2\" upper=\"1\""),
+    ]);
+    let msg = c.load(&bad);
+    assert_mentions(
+        &msg,
+        &["robot.urdf", "joint \"j1\"", "lower=\"2\"", "upper=\"1\""],
+    );
+}

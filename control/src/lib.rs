@@ -50,6 +50,7 @@
 
 pub mod cpu;
 pub mod dynamics;
+pub mod generated;
 pub mod math;
 
 pub mod accel;
@@ -81,6 +82,7 @@ pub use ftc::{FtcGains, FtcLaw, FtcState};
 pub use ftdob::{Ftdob, FtdobGains, FtdobState};
 pub use fxtntsmc::FxtntsmcGains;
 pub use gains::{GainCheck, GainError, GainSet, Severity};
+pub use generated::{CoordinateInfo, CoordinateKind, GeneratedModel};
 pub use law::{ReachingLaw, SlidingModeLaw, SlidingSurface, TrackingLaw};
 pub use nftsm::{NftsmGains, NftsmSurface};
 pub use nominal::Scaled;
