@@ -68,6 +68,7 @@ pub mod nominal;
 pub mod observer;
 pub mod paper;
 pub mod reaching;
+pub mod signal;
 pub mod state;
 
 pub use accel::AccelerationEstimator;
@@ -90,4 +91,5 @@ pub use observer::{DisturbanceObserver, NoObserver, ObserverInput};
 pub use reaching::{
     ArctanReachingGains, ArctanReachingLaw, DoublePowerReachingGains, DoublePowerReachingLaw,
 };
+pub use signal::Harmonic;
 pub use state::{ControllerState, NoState, StateLabel, StateVector};

@@ -4,9 +4,9 @@
 use crate::controller::Reference;
 use crate::fasmdob::FasmdobGains;
 use crate::gains::{GainCheck, GainSet};
-use crate::math::sin_cos;
 use crate::nftsm::NftsmGains;
 use crate::reaching::ArctanReachingGains;
+use crate::signal::Harmonic;
 
 /// All gains of the proposed controller (Table 2 groups them in one table).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -49,20 +49,30 @@ pub const CASE1_INITIAL_ERROR: [f64; 3] = [-0.3, 0.3, 0.3];
 /// Initial positions of Case 2: `q(0) = 0`, `[−0.2, 0.2, 0.2]`, `[−0.5, 0.5, 0.5]`.
 pub const CASE2_INITIAL_POSITIONS: [[f64; 3]; 3] = [[0.0; 3], [-0.2, 0.2, 0.2], [-0.5, 0.5, 0.5]];
 
+/// Desired trajectory (44): `q_d = [0.3cos t + 0.1sin t, 0.1sin t − 0.3, 0.1sin t − 0.3cos t]`.
+pub const REFERENCE: Harmonic<3> = Harmonic {
+    offset: [0.0, -0.3, 0.0],
+    a_sin: [0.1, 0.1, 0.1],
+    a_cos: [0.3, 0.0, -0.3],
+    omega: 1.0,
+};
+
+/// External disturbance (45), N·m: `d = [8 + 3sin(t/4), 8 + 3cos(t/4), 8 + 3cos(t/4)]`.
+pub const DISTURBANCE: Harmonic<3> = Harmonic {
+    offset: [8.0; 3],
+    a_sin: [3.0, 0.0, 0.0],
+    a_cos: [0.0, 3.0, 3.0],
+    omega: 0.25,
+};
+
 /// Desired trajectory (44) with its first two derivatives.
 pub fn reference(t: f64) -> Reference<3> {
-    let (s, c) = sin_cos(t);
-    Reference {
-        q: [0.3 * c + 0.1 * s, 0.1 * s - 0.3, 0.1 * s - 0.3 * c],
-        qd: [-0.3 * s + 0.1 * c, 0.1 * c, 0.1 * c + 0.3 * s],
-        qdd: [-0.3 * c - 0.1 * s, -0.1 * s, -0.1 * s + 0.3 * c],
-    }
+    REFERENCE.reference(t)
 }
 
 /// External disturbance `d(t)` (45), N·m.
 pub fn external_disturbance(t: f64) -> [f64; 3] {
-    let (s, c) = sin_cos(0.25 * t);
-    [8.0 + 3.0 * s, 8.0 + 3.0 * c, 8.0 + 3.0 * c]
+    DISTURBANCE.value(t)
 }
 
 #[cfg(test)]

@@ -1,5 +1,6 @@
 //! `verify check`: every condition the paper states on the gains, the fixed-time bounds
-//! (as printed / corrected / exact) and the convergence regions of one gain set.
+//! (as printed / corrected / tightest / exact), the convergence regions, and whether the
+//! gains meet a requirement (settling budget, accuracy) under a stated premise.
 //!
 //! **Constraints** ([`constraints`]) come from their single homes: the paper's ranges are
 //! the `fxt_control` rule tables ([`PaperGains::checks`], including `B₁ < 2(g₂−1)/π`,
@@ -7,35 +8,36 @@
 //! [`NftsmGains::derived_checks`](fxt_control::NftsmGains::derived_checks); the proof
 //! constants are [`ProofConstants::checks`]. Each is reported with its value and verdict.
 //!
+//! **Requirement.** The accuracy chain ([`crate::bounds::chain`]) gives the settling bound
+//! to the accuracy `ε` and the regions under the premise (the disturbance bounds of
+//! Assumptions 1–2 on the window `t ≥ T_v + T_m`): given on the command line, stored in
+//! the gain file's `[premise]`, or estimated ([`crate::premise`]). `ok` is false when a
+//! constraint fails, when a region misses the accuracy target, or when the settling bound
+//! exceeds the budget.
+//!
 //! **Consequence of a violated `B₁` bound** ([`SlidingEquilibrium`]): with `H₁ < 0` the
 //! origin of the sliding motion `ė = −F(e)`, `F(e) = K₁e + K₂sig^{b₁}(e) + K₃Ξ₁(e)`, is
 //! repelling when `K₁ + K₃H₁ < 0`, and the error settles at the root `e*` of `F` in
 //! `(0, ω_e)`. `e*` is computed (bisection), and the sliding motion is simulated from
-//! `e(0) = 0.3` (RK4, 40 s) to show it ends at `e*`, not 0. The closed-loop reproduction on
-//! the paper robot is `verify simulate verify/scenarios/case1.toml` (Table 2: mean `|e|`
-//! ≈ 5.6·10⁻⁵ rad ≈ `e*`) against `verify simulate verify/scenarios/case1_b1_in_bound.toml`
-//! (`B₁ = 0.1`: ≈ 10⁻⁷ rad); also `cargo test -p fxt-control --test closed_loop_sim
-//! paper_setup_table2_fasmdob_nftsmc -- --nocapture` (toy 3-DOF plant).
+//! `e(0) = 0.3` (RK4, 40 s) to show it ends at `e*`, not 0.
 //!
-//! **JSON** ([`CheckReport`]): `ok`, `constraints` (`{name, ok, value, detail, …}`),
-//! `bounds` (`observer`, `reaching`, `sliding_e1`, `sliding_e2`, each with `as_printed`,
-//! `corrected`, `exact` per coordinate in seconds), plus `settling`, `regions`,
-//! `disturbance`, `sliding_equilibria`, `misprints`.
+//! **JSON** ([`CheckReport`]): `ok`, `failures`, `constraints` (`{name, ok, value, detail,
+//! …}`), `bounds` (per phase `as_printed`, `corrected`, `tightest`, `exact` per
+//! coordinate in seconds), `settling`, `chain`, `regions`, `premise`, `requirement`,
+//! `sliding_equilibria`, `misprints`.
 
 // Negated comparisons (`!(x > 0.0)`) are deliberate throughout: they also reject NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-pub mod lumped;
-
-use crate::bounds::{self, Bounds, DisturbanceBounds, ProofConstants, Regions, Settling};
-use crate::gains_file::{self, GainFileError};
+use crate::bounds::{self, Bounds, Chain, DisturbanceBounds, ProofConstants, Regions, Settling};
+use crate::gains_file::{self, GainFile, GainFileError};
+use crate::premise::{self, PremiseEstimate};
+use crate::scenario::{Experiment, Requirement, Scenario, ScenarioError};
 use fxt_control::paper::PaperGains;
-use fxt_control::{Dynamics, GainCheck, NftsmSurface, Severity};
+use fxt_control::{GainCheck, GeneratedModel, NftsmSurface, Severity};
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::Path;
-
-pub use lumped::{EstimateOptions, LumpedEstimate};
 
 /// One checked condition.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -84,55 +86,72 @@ pub struct SlidingEquilibrium {
     pub reproduce: Vec<String>,
 }
 
-/// Where the disturbance bounds come from.
+/// Where the premise comes from.
 #[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct DisturbanceReport {
-    /// `estimated` or `given`.
-    pub source: &'static str,
+pub struct PremiseReport {
+    /// `given` (command line), `gain file` (its `[premise]`), `estimated`, or a mix.
+    pub source: String,
     /// The bounds used.
     pub bounds: DisturbanceBounds,
-    /// The estimate, if estimated.
-    pub estimate: Option<LumpedEstimate>,
+    /// The a-priori estimate, if one was made.
+    pub estimate: Option<PremiseEstimate>,
 }
 
 /// Everything `verify check` reports.
 #[derive(Clone, Debug, Serialize)]
 pub struct CheckReport {
-    /// All constraints hold.
+    /// Every constraint holds, every region meets its accuracy target, and the settling
+    /// bound meets the budget (if one is required).
     pub ok: bool,
+    /// Why `ok` is false (empty if it is true).
+    pub failures: Vec<String>,
     /// Model name.
     pub model: String,
     /// Model DOF.
     pub dof: usize,
     /// Gain file.
     pub gains_file: String,
+    /// Scenario (file, or the model's default).
+    pub scenario: String,
     /// `γ₀`, `ρ_v`, `η_s`.
     pub constants: ProofConstants,
+    /// Where the constants come from.
+    pub constants_source: &'static str,
+    /// The requirement.
+    pub requirement: Requirement,
     /// Every check.
     pub constraints: Vec<Constraint>,
     /// Fixed-time bounds per phase and coordinate.
     pub bounds: Bounds,
-    /// `T_v + T_m + max(T_e1, T_e2)`.
+    /// `T_v + T_m + max(T_e1, T_e2)` (the paper's composition).
     pub settling: Settling,
-    /// Convergence regions (32)/(34), (42), (A18).
+    /// The settling bound to the accuracy target, and the regions it rests on.
+    pub chain: Chain,
+    /// Convergence regions.
     pub regions: Regions,
-    /// Bounds on `T`, `Ṫ` used for the regions.
-    pub disturbance: DisturbanceReport,
+    /// The premise (disturbance bounds) the regions use.
+    pub premise: PremiseReport,
+    /// Settling bound within the budget, per coordinate (`None` without a budget).
+    pub budget_met: Option<Vec<bool>>,
     /// Coordinates whose sliding origin is repelling.
     pub sliding_equilibria: Vec<SlidingEquilibrium>,
     /// The misprints the corrected bounds fix.
     pub misprints: &'static [bounds::Misprint],
 }
 
-/// Options of `verify check`.
+/// Options of `verify check` beyond the scenario and the gain file.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct CheckOptions {
-    /// `γ₀`, `ρ_v`, `η_s`.
-    pub constants: ProofConstants,
-    /// Use these bounds on `|T|`, `|Ṫ|` instead of estimating them (per coordinate).
-    pub disturbance: Option<DisturbanceBounds>,
-    /// Settings of the estimate.
-    pub estimate: EstimateOptions,
+    /// Proof constants instead of the gain file's (or the default 0.5).
+    pub constants: Option<ProofConstants>,
+    /// `|T|` bounds instead of the gain file's or the estimate (one value or one per
+    /// coordinate).
+    pub t_bound: Option<Vec<f64>>,
+    /// `|Ṫ|` bounds (at the premise time scale), likewise.
+    pub t_rate_bound: Option<Vec<f64>>,
+    /// Jump bounds of `T` at the premise time scale, likewise (default: the gain file's or
+    /// the estimate's).
+    pub t_jump_bound: Option<Vec<f64>>,
 }
 
 fn section_of(gains: &str) -> &'static str {
@@ -307,50 +326,111 @@ pub fn constraints<const N: usize>(g: &PaperGains<N>, k: &ProofConstants) -> Vec
     out
 }
 
-/// Runs every check for gains `g` on model `model`.
-pub fn check<M: Dynamics<N>, const N: usize>(
-    model: &M,
-    model_name: &str,
-    gains_file: &str,
-    g: &PaperGains<N>,
+/// The proof constants, their source, and the premise of gain file `f` under options
+/// `o` for experiment `x` on model `G`.
+fn premise_of<G: GeneratedModel<N>, const N: usize>(
+    x: &Experiment<N>,
+    f: &GainFile<N>,
+    k: &ProofConstants,
     o: &CheckOptions,
-) -> CheckReport {
-    let constraints = constraints(g, &o.constants);
-    let bounds = bounds::bounds(g, &o.constants);
-    let settling = bounds.settling();
-    let disturbance = match &o.disturbance {
-        Some(d) => DisturbanceReport {
-            source: "given",
-            bounds: d.clone(),
-            estimate: None,
+) -> Result<PremiseReport, CheckError> {
+    let flags = |name: &str, v: &Option<Vec<f64>>| -> Result<Option<Vec<f64>>, CheckError> {
+        v.as_ref().map(|v| per_coordinate(name, v, N)).transpose()
+    };
+    let (t_flag, r_flag) = (flags("--t-bound", &o.t_bound)?, flags("--t-rate-bound", &o.t_rate_bound)?);
+    let j_flag = flags("--t-jump-bound", &o.t_jump_bound)?;
+    let from_file = f.premise.clone();
+    let need_estimate = (t_flag.is_none() || r_flag.is_none()) && from_file.is_none();
+    let estimate = need_estimate.then(|| {
+        let b = bounds::bounds(&f.gains, k);
+        let window = (0..N).map(|i| b.observer.tightest[i] + b.reaching.tightest[i]).fold(0.0, f64::max);
+        let settle = (0..N).map(|i| window + b.settling_of(bounds::Variant::Tightest)[i]).fold(0.0, f64::max);
+        let t_end = x.scenario.duration.min(2.0 * settle + 1.0).max(window);
+        premise::estimate(&G::specialized(), x, &f.gains, window, t_end)
+    });
+    let base = from_file
+        .clone()
+        .or_else(|| estimate.as_ref().map(|e| e.bounds.clone()))
+        .unwrap_or(DisturbanceBounds { t_max: vec![0.0; N], t_rate_max: vec![0.0; N], t_jump: vec![0.0; N] });
+    let base_source = if from_file.is_some() { "gain file" } else { "estimated" };
+    let source = match (&t_flag, &r_flag) {
+        (Some(_), Some(_)) => "given".to_string(),
+        (None, None) => base_source.to_string(),
+        _ => format!("given and {base_source}"),
+    };
+    Ok(PremiseReport {
+        source,
+        bounds: DisturbanceBounds {
+            t_max: t_flag.unwrap_or(base.t_max),
+            t_rate_max: r_flag.unwrap_or(base.t_rate_max),
+            t_jump: j_flag.unwrap_or(base.t_jump),
         },
-        None => {
-            let e = lumped::estimate(model, &o.estimate);
-            DisturbanceReport {
-                source: "estimated",
-                bounds: DisturbanceBounds {
-                    t_max: e.t_max.clone(),
-                    t_rate_max: e.t_rate_max.clone(),
-                },
-                estimate: Some(e),
+        estimate,
+    })
+}
+
+/// Runs every check for gain file `f` (read from `gains_file`) on experiment `x` of
+/// model `G`.
+pub fn check_experiment<G: GeneratedModel<N>, const N: usize>(
+    x: &Experiment<N>,
+    gains_file: &str,
+    f: &GainFile<N>,
+    o: &CheckOptions,
+) -> Result<CheckReport, CheckError> {
+    let (constants, constants_source) = match (o.constants, f.constants) {
+        (Some(k), _) => (k, "given"),
+        (None, Some(k)) => (k, "gain file"),
+        (None, None) => (ProofConstants::default(), "default"),
+    };
+    let g = &f.gains;
+    let constraints = constraints(g, &constants);
+    let premise = premise_of::<G, N>(x, f, &constants, o)?;
+    let req = &x.requirement;
+    let (chain, bounds, regions) = bounds::accuracy_chain(g, &constants, &premise.bounds, &req.accuracy);
+    let budget_met = req
+        .budget
+        .map(|b| chain.coordinates.iter().map(|c| c.settling_bound <= b).collect::<Vec<_>>());
+    let mut failures: Vec<String> = constraints
+        .iter()
+        .filter(|c| !c.ok)
+        .map(|c| format!("constraint {} (value {})", c.name, c.value))
+        .collect();
+    for (i, c) in chain.coordinates.iter().enumerate() {
+        if !c.meets_accuracy {
+            failures.push(format!(
+                "coordinate {i} ({}): region |e| <= {:.3e} misses the accuracy target {:.3e}",
+                x.coordinates[i], c.sliding_region, c.accuracy
+            ));
+        }
+        if let (Some(b), Some(met)) = (req.budget, &budget_met) {
+            if !met[i] {
+                failures.push(format!(
+                    "coordinate {i} ({}): settling bound {:.4} s exceeds the budget {b} s",
+                    x.coordinates[i], c.settling_bound
+                ));
             }
         }
-    };
-    let regions = bounds::regions(g, &o.constants, &disturbance.bounds);
-    CheckReport {
-        ok: constraints.iter().all(|c| c.ok),
-        model: model_name.into(),
+    }
+    Ok(CheckReport {
+        ok: failures.is_empty(),
+        failures,
+        model: G::NAME.into(),
         dof: N,
         gains_file: gains_file.into(),
-        constants: o.constants,
+        scenario: x.file.clone(),
+        constants,
+        constants_source,
+        requirement: req.clone(),
         constraints,
+        settling: bounds.settling(),
         bounds,
-        settling,
+        chain,
         regions,
-        disturbance,
+        premise,
+        budget_met,
         sliding_equilibria: (0..N).filter_map(|i| sliding_equilibrium(g, i)).collect(),
         misprints: bounds::MISPRINTS,
-    }
+    })
 }
 
 /// Why `verify check` could not run.
@@ -362,6 +442,9 @@ pub enum CheckError {
     /// The gain file is bad (the run stops). Boxed: the error is large.
     #[error(transparent)]
     GainFile(Box<GainFileError>),
+    /// The scenario is bad.
+    #[error(transparent)]
+    Scenario(Box<ScenarioError>),
     /// A command-line value is out of range.
     #[error("{0}")]
     Option(String),
@@ -370,6 +453,12 @@ pub enum CheckError {
 impl From<GainFileError> for CheckError {
     fn from(e: GainFileError) -> Self {
         Self::GainFile(Box::new(e))
+    }
+}
+
+impl From<ScenarioError> for CheckError {
+    fn from(e: ScenarioError) -> Self {
+        Self::Scenario(Box::new(e))
     }
 }
 
@@ -382,43 +471,79 @@ pub fn model_names() -> String {
         .join(", ")
 }
 
-/// Loads `path` for the generated model `model` and checks it.
-pub fn check_file(model: &str, path: &Path, o: &CheckOptions) -> Result<CheckReport, CheckError> {
-    if let Some(d) = &o.disturbance {
-        for (name, values) in [("--t-bound", &d.t_max), ("--t-rate-bound", &d.t_rate_max)] {
-            if let Some((i, v)) = values
-                .iter()
-                .enumerate()
-                .find(|(_, v)| !(v.is_finite() && **v >= 0.0))
-            {
-                return Err(CheckError::Option(format!(
-                    "{name}: value {} is {v}; disturbance bounds must be finite and >= 0",
-                    i + 1
-                )));
-            }
+/// The scenario a command runs on: `file` (with `--set` overrides `sets`) or the model's
+/// default; `model` must agree with the file's. Returns it with its label.
+pub fn scenario_for(
+    model: &str,
+    file: Option<&Path>,
+    sets: &[String],
+) -> Result<(Scenario, String), CheckError> {
+    let mut all = vec![format!("model={}", toml::Value::String(model.to_string()))];
+    all.extend(sets.iter().cloned());
+    match file {
+        Some(p) => {
+            let sc = Scenario::load_with(p, &all)?;
+            Ok((sc, p.display().to_string()))
+        }
+        None => {
+            let label = format!("(default scenario of {model})");
+            let mut sc = Scenario::from_toml_with("", &label, &all)?;
+            sc.name.get_or_insert_with(|| format!("{model}_default"));
+            Ok((sc, label))
         }
     }
-    let r = fxt_generated::with_model!(model, m => {
-        let g = gains_file::load::<{ m::DOF }>(path, model)?;
-        let o = broadcast_disturbance::<{ m::DOF }>(o)?;
-        Ok::<_, CheckError>(check::<_, { m::DOF }>(&m::Specialized, model, &path.display().to_string(), &g, &o))
-    });
-    r.ok_or_else(|| CheckError::UnknownModel(model.into(), model_names()))?
 }
 
-/// Broadcasts single-value disturbance bounds to `N` coordinates; checks lengths.
-fn broadcast_disturbance<const N: usize>(o: &CheckOptions) -> Result<CheckOptions, CheckError> {
-    let mut o = o.clone();
-    if let Some(d) = &mut o.disturbance {
-        d.t_max = per_coordinate("--t-bound", &d.t_max, N)?;
-        d.t_rate_max = per_coordinate("--t-rate-bound", &d.t_rate_max, N)?;
+/// The gain file's `[requirement]` fills what the scenario leaves unset.
+pub fn merge_requirement<const N: usize>(sc: &mut Scenario, f: &GainFile<N>) {
+    use crate::scenario::{PerCoord, TorqueLimitSpec};
+    let Some(r) = &f.requirement else { return };
+    let req = &mut sc.requirement;
+    if req.budget.is_none() {
+        req.budget = r.budget;
     }
-    Ok(o)
+    if req.accuracy.is_none() {
+        req.accuracy = r.accuracy.clone().map(PerCoord::Each);
+    }
+    if req.torque_limit.is_none() {
+        req.torque_limit = r.torque_limit.clone().map(|t| TorqueLimitSpec::Values(PerCoord::Each(t)));
+    }
+}
+
+/// Loads gain file `path` for model `G` and checks it on scenario `sc` (`label`).
+pub fn check_model<G: GeneratedModel<N>, const N: usize>(
+    sc: &Scenario,
+    label: &str,
+    path: &Path,
+    o: &CheckOptions,
+) -> Result<CheckReport, CheckError> {
+    let f = gains_file::load_file::<N>(path, G::NAME)?;
+    let mut sc = sc.clone();
+    merge_requirement(&mut sc, &f);
+    let x = Experiment::<N>::new::<G>(&sc, label)?;
+    check_experiment::<G, N>(&x, &path.display().to_string(), &f, o)
+}
+
+/// [`check_model`] for the generated model `sc.model`.
+pub fn check_file(
+    sc: &Scenario,
+    label: &str,
+    path: &Path,
+    o: &CheckOptions,
+) -> Result<CheckReport, CheckError> {
+    fxt_generated::with_model!(sc.model.as_str(), m => check_model::<m::Generated, { m::DOF }>(sc, label, path, o))
+        .ok_or_else(|| CheckError::UnknownModel(sc.model.clone(), model_names()))?
 }
 
 /// The values of flag `name` for `n` coordinates: one value is repeated, `n` are kept,
-/// any other count is an error naming the flag.
-fn per_coordinate(name: &str, v: &[f64], n: usize) -> Result<Vec<f64>, CheckError> {
+/// any other count is an error naming the flag; values must be finite and `>= 0`.
+pub fn per_coordinate(name: &str, v: &[f64], n: usize) -> Result<Vec<f64>, CheckError> {
+    if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !(x.is_finite() && **x >= 0.0)) {
+        return Err(CheckError::Option(format!(
+            "{name}: value {} is {x}; it must be finite and >= 0",
+            i + 1
+        )));
+    }
     match v.len() {
         1 => Ok(vec![v[0]; n]),
         l if l == n => Ok(v.to_vec()),
@@ -448,12 +573,32 @@ fn fmt_row(v: &[f64]) -> String {
 /// Human-readable report.
 pub fn render_text(r: &CheckReport) -> String {
     let mut s = String::new();
-    let failed = r.constraints.iter().filter(|c| !c.ok).count();
     let _ = writeln!(
         s,
-        "verify check: model {} ({} DOF), gains {}\nconstants: gamma0 = {}, rho_v = {}, eta_s = {}\n",
-        r.model, r.dof, r.gains_file, r.constants.gamma0, r.constants.rho_v, r.constants.eta_s
+        "verify check: model {} ({} DOF), gains {}, scenario {}\nconstants ({}): gamma0 = {}, rho_v = {}, eta_s = {}\n",
+        r.model, r.dof, r.gains_file, r.scenario, r.constants_source, r.constants.gamma0, r.constants.rho_v, r.constants.eta_s
     );
+    render_constraints(&mut s, r);
+    render_bounds(&mut s, r);
+    render_chain(&mut s, r);
+    render_equilibria(&mut s, r);
+    let _ = writeln!(s, "\nMisprints corrected (docs/bounds.md):");
+    for m in r.misprints {
+        let _ = writeln!(s, "  {}: {} -> {}", m.location, m.printed, m.corrected);
+    }
+    if r.ok {
+        let _ = writeln!(s, "\nok: every constraint holds, every region meets its accuracy target{}", if r.budget_met.is_some() { " and the settling bound meets the budget" } else { "" });
+    } else {
+        let _ = writeln!(s, "\nNOT ok:");
+        for f in &r.failures {
+            let _ = writeln!(s, "  - {f}");
+        }
+    }
+    s
+}
+
+fn render_constraints(s: &mut String, r: &CheckReport) {
+    let failed = r.constraints.iter().filter(|c| !c.ok).count();
     let _ = writeln!(
         s,
         "Constraints ({} checked, {failed} violated; values per coordinate):",
@@ -481,11 +626,7 @@ pub fn render_text(r: &CheckReport) -> String {
         );
     }
     for (field, _, cs) in groups.iter().filter(|g| g.2.iter().any(|c| !c.ok)) {
-        let bad: Vec<String> = cs
-            .iter()
-            .filter(|c| !c.ok)
-            .map(|c| c.index.to_string())
-            .collect();
+        let bad: Vec<String> = cs.iter().filter(|c| !c.ok).map(|c| c.index.to_string()).collect();
         let _ = writeln!(
             s,
             "\n  FAIL {}.{} (coordinates {}):\n    {}",
@@ -495,215 +636,105 @@ pub fn render_text(r: &CheckReport) -> String {
             cs.iter().find(|c| !c.ok).map_or("", |c| c.detail.as_str())
         );
     }
-    let _ = writeln!(
-        s,
-        "\nFixed-time bounds (s), per coordinate: as printed / corrected / exact least bound T*"
-    );
+}
+
+fn render_bounds(s: &mut String, r: &CheckReport) {
+    let _ = writeln!(s, "\nFixed-time bounds (s), per coordinate: as printed / corrected / tightest / exact T*");
     for (name, p) in [
         ("observer T_v (A17)", &r.bounds.observer),
+        ("observer T_v on (A11)'s own V3", &r.bounds.observer_paper_system),
         ("reaching T_m (33)", &r.bounds.reaching),
         ("sliding T_e1 (39)", &r.bounds.sliding_e1),
         ("sliding T_e2 (43)", &r.bounds.sliding_e2),
     ] {
         let _ = writeln!(s, "  {name}  [{}]", p.equations);
-        let _ = writeln!(s, "    as printed {}", fmt_row(&p.as_printed));
-        let _ = writeln!(s, "    corrected  {}", fmt_row(&p.corrected));
-        let _ = writeln!(s, "    exact      {}", fmt_row(&p.exact));
+        for v in bounds::Variant::ALL {
+            let _ = writeln!(s, "    {:<10} {}", variant_name(v), fmt_row(p.variant(v)));
+        }
     }
     let _ = writeln!(s, "  settling = {}", r.settling.definition);
-    let _ = writeln!(s, "    corrected  {}", fmt_row(&r.settling.corrected));
-    let _ = writeln!(s, "    exact      {}", fmt_row(&r.settling.exact));
-    let d = &r.disturbance;
-    let _ = writeln!(s, "\nLumped disturbance bounds ({}):", d.source);
-    let _ = writeln!(s, "  |T|    <= {}", fmt_row(&d.bounds.t_max));
-    let _ = writeln!(s, "  |T'|   <= {}", fmt_row(&d.bounds.t_rate_max));
-    if let Some(e) = &d.estimate {
-        let _ = writeln!(s, "  {} samples; {}", e.samples, e.method);
+    for (n, v) in [("corrected", &r.settling.corrected), ("tightest", &r.settling.tightest), ("exact", &r.settling.exact)] {
+        let _ = writeln!(s, "    {n:<10} {}", fmt_row(v));
+    }
+}
+
+fn variant_name(v: bounds::Variant) -> &'static str {
+    match v {
+        bounds::Variant::AsPrinted => "as printed",
+        bounds::Variant::Corrected => "corrected",
+        bounds::Variant::Tightest => "tightest",
+        bounds::Variant::Exact => "exact",
+    }
+}
+
+fn render_chain(s: &mut String, r: &CheckReport) {
+    let q = &r.requirement;
+    let _ = writeln!(
+        s,
+        "\nRequirement: budget {}, accuracy {}",
+        q.budget.map_or("none".to_string(), |b| format!("{b} s")),
+        fmt_row(&q.accuracy)
+    );
+    let p = &r.premise;
+    let _ = writeln!(s, "Premise ({}), on the window t >= T_v + T_m:", p.source);
+    let _ = writeln!(s, "  |T|    <= {}", fmt_row(&p.bounds.t_max));
+    let _ = writeln!(s, "  |T'|   <= {}  (rate at the 10 ms time scale)", fmt_row(&p.bounds.t_rate_max));
+    let _ = writeln!(s, "  jump   <= {}", fmt_row(&p.bounds.t_jump));
+    if let Some(e) = &p.estimate {
+        let _ = writeln!(s, "  estimate: {} samples, safety factor {}; {}", e.samples, e.safety_factor, e.method);
+    }
+    let c = &r.chain;
+    let col = |f: &dyn Fn(&bounds::ChainCoordinate) -> f64| -> Vec<f64> { c.coordinates.iter().map(f).collect() };
+    let _ = writeln!(s, "Settling to the accuracy target: {}", c.definition);
+    for (label, v) in [
+        ("window start t_w (s)", col(&|x| x.window_start)),
+        ("T_v (s)", col(&|x| x.observer_time[0])),
+        ("T_m (s)", col(&|x| x.reaching_time[0])),
+        ("T_e to accuracy (s)", col(&|x| x.sliding_time[0])),
+        ("settling bound (s)", col(&|x| x.settling_bound)),
+        ("  with exact T* (s)", col(&|x| x.settling_bound_exact)),
+        ("|sigma| <= ", col(&|x| x.observer_region)),
+        ("|s| <=", col(&|x| x.reaching_region)),
+        ("|e| <=", col(&|x| x.sliding_region)),
+    ] {
+        let _ = writeln!(s, "  {label:<22} {}", fmt_row(&v));
     }
     let g = &r.regions;
-    let _ = writeln!(s, "\nConvergence regions:");
-    let _ = writeln!(
-        s,
-        "  (A18) |sigma| = |T_hat - T| <= {}",
-        fmt_row(&g.observer_sigma)
-    );
-    let _ = writeln!(
-        s,
-        "  (32)  |s| <=                    {}",
-        fmt_row(&g.reaching_s_32)
-    );
-    let _ = writeln!(
-        s,
-        "  (34)  |s| <= (Pi = |s||T|)      {}",
-        fmt_row(&g.reaching_s)
-    );
-    let _ = writeln!(
-        s,
-        "  (34)  |s| <= (after observer)   {}",
-        fmt_row(&g.reaching_s_after_observer)
-    );
-    let _ = writeln!(
-        s,
-        "  (42)  |e| <=                    {}",
-        fmt_row(&g.sliding_e)
-    );
+    let _ = writeln!(s, "Convergence regions, other forms:");
+    for (label, v) in [
+        ("(A18) |sigma| <= (V3)", &g.observer_sigma_paper),
+        ("(34) |s| <= (no obs.)", &g.reaching_s_without_observer),
+        ("(42) |e| <= (printed)", &g.sliding_e_printed),
+    ] {
+        let _ = writeln!(s, "  {label:<22} {}", fmt_row(v));
+    }
     for n in &g.notes {
         let _ = writeln!(s, "    - {n}");
     }
-    if !r.sliding_equilibria.is_empty() {
-        let _ = writeln!(s, "\nSliding-motion equilibria (B1 consequence):");
-        let mut done: Vec<&str> = Vec::new();
-        for e in &r.sliding_equilibria {
-            if done.contains(&e.explanation.as_str()) {
-                continue;
-            }
-            done.push(&e.explanation);
-            let same: Vec<String> = r
-                .sliding_equilibria
-                .iter()
-                .filter(|x| x.explanation == e.explanation)
-                .map(|x| x.index.to_string())
-                .collect();
-            let _ = writeln!(s, "  coordinates {}: {}", same.join(", "), e.explanation);
-        }
-        if let Some(e) = r.sliding_equilibria.first() {
-            for c in &e.reproduce {
-                let _ = writeln!(s, "    reproduce: {c}");
-            }
-        }
-    }
-    let _ = writeln!(s, "\nMisprints corrected (see verify/BOUNDS.md):");
-    for m in r.misprints {
-        let _ = writeln!(s, "  {}: {} -> {}", m.location, m.printed, m.corrected);
-    }
-    let _ = writeln!(
-        s,
-        "\n{}",
-        if r.ok {
-            "ok: every constraint holds".to_string()
-        } else {
-            format!("NOT ok: {failed} constraint(s) violated")
-        }
-    );
-    s
 }
 
-/// Arguments of `verify check`.
-#[derive(clap::Args, Clone, Debug)]
-pub struct CheckArgs {
-    /// Model name (see `verify models`).
-    #[arg(long, default_value = "paper_robot")]
-    pub model: String,
-    /// Gain file (TOML, e.g. verify/gains/paper_table2.toml).
-    #[arg(long)]
-    pub gains: std::path::PathBuf,
-    /// Print the report as JSON.
-    #[arg(long)]
-    pub json: bool,
-    /// gamma0 of (27)-(29), in (0, 1).
-    #[arg(long, default_value_t = 0.5)]
-    pub gamma0: f64,
-    /// rho_v of (A12)-(A14), in (0, 1).
-    #[arg(long, default_value_t = 0.5)]
-    pub rho_v: f64,
-    /// eta_s of (42)-(43), in (0, 1).
-    #[arg(long, default_value_t = 0.5)]
-    pub eta_s: f64,
-    /// Bound on |T| (Assumption 1): one value or one per coordinate, comma-separated.
-    /// Estimated from the model if absent.
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
-    pub t_bound: Option<Vec<f64>>,
-    /// Bound on |dT/dt| (Assumption 2): one value or one per coordinate. Estimated if absent.
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
-    pub t_rate_bound: Option<Vec<f64>>,
-    /// Position margin around the reference for the estimate (rad).
-    #[arg(long, default_value_t = 0.3)]
-    pub margin_q: f64,
-    /// Velocity margin around the reference for the estimate (rad/s).
-    #[arg(long, default_value_t = 0.3)]
-    pub margin_qd: f64,
-    /// Nominal-model factor f (H0 = f H, C0 = f C).
-    #[arg(long, default_value_t = 0.8)]
-    pub nominal_factor: f64,
-}
-
-impl CheckArgs {
-    /// The [`CheckOptions`] these arguments describe (partial disturbance bounds are
-    /// completed from the estimate in [`check_command`]).
-    pub fn options(&self) -> Result<CheckOptions, CheckError> {
-        let unit = |n: &str, v: f64| {
-            if v.is_finite() {
-                Ok(v)
-            } else {
-                Err(CheckError::Option(format!("--{n} {v} is not finite")))
-            }
-        };
-        let f = unit("nominal-factor", self.nominal_factor)?;
-        if !(f > 0.0 && f <= 1.0) {
-            return Err(CheckError::Option(format!(
-                "--nominal-factor {f} must be in (0, 1]"
-            )));
-        }
-        for (n, m) in [("margin-q", self.margin_q), ("margin-qd", self.margin_qd)] {
-            if !(unit(n, m)? >= 0.0) {
-                return Err(CheckError::Option(format!("--{n} {m} must be >= 0")));
-            }
-        }
-        Ok(CheckOptions {
-            constants: ProofConstants {
-                gamma0: unit("gamma0", self.gamma0)?,
-                rho_v: unit("rho-v", self.rho_v)?,
-                eta_s: unit("eta-s", self.eta_s)?,
-            },
-            disturbance: match (&self.t_bound, &self.t_rate_bound) {
-                (Some(a), Some(b)) => Some(DisturbanceBounds {
-                    t_max: a.clone(),
-                    t_rate_max: b.clone(),
-                }),
-                _ => None,
-            },
-            estimate: EstimateOptions {
-                nominal_factor: f,
-                margin_q: self.margin_q,
-                margin_qd: self.margin_qd,
-                ..EstimateOptions::default()
-            },
-        })
+fn render_equilibria(s: &mut String, r: &CheckReport) {
+    if r.sliding_equilibria.is_empty() {
+        return;
     }
-}
-
-/// `verify check`: prints the report (text or JSON); an error if a constraint fails.
-pub fn check_command(a: &CheckArgs) -> Result<(), Box<dyn std::error::Error>> {
-    let o = a.options()?;
-    let mut r = check_file(&a.model, &a.gains, &o)?;
-    // A bound given for only one of |T|, |T'|: keep the estimate for the other.
-    if r.disturbance.source == "estimated" && (a.t_bound.is_some() || a.t_rate_bound.is_some()) {
-        let mut d = r.disturbance.bounds.clone();
-        let n = r.dof;
-        if let Some(v) = &a.t_bound {
-            d.t_max = per_coordinate("--t-bound", v, n)?;
+    let _ = writeln!(s, "\nSliding-motion equilibria (B1 consequence):");
+    let mut done: Vec<&str> = Vec::new();
+    for e in &r.sliding_equilibria {
+        if done.contains(&e.explanation.as_str()) {
+            continue;
         }
-        if let Some(v) = &a.t_rate_bound {
-            d.t_rate_max = per_coordinate("--t-rate-bound", v, n)?;
+        done.push(&e.explanation);
+        let same: Vec<String> = r
+            .sliding_equilibria
+            .iter()
+            .filter(|x| x.explanation == e.explanation)
+            .map(|x| x.index.to_string())
+            .collect();
+        let _ = writeln!(s, "  coordinates {}: {}", same.join(", "), e.explanation);
+    }
+    if let Some(e) = r.sliding_equilibria.first() {
+        for c in &e.reproduce {
+            let _ = writeln!(s, "    reproduce: {c}");
         }
-        let o = CheckOptions {
-            disturbance: Some(d),
-            ..o
-        };
-        let est = r.disturbance.estimate.take();
-        r = check_file(&a.model, &a.gains, &o)?;
-        r.disturbance.source = "given and estimated";
-        r.disturbance.estimate = est;
-    }
-    if a.json {
-        println!("{}", serde_json::to_string_pretty(&r)?);
-    } else {
-        print!("{}", render_text(&r));
-    }
-    if r.ok {
-        Ok(())
-    } else {
-        let n = r.constraints.iter().filter(|c| !c.ok).count();
-        Err(format!("{n} constraint(s) violated (listed above)").into())
     }
 }

@@ -28,7 +28,26 @@
 //!
 //! Range checks (the paper's conditions on gains) are *not* load errors: `verify check`
 //! reports them all. A file is loadable if it is well formed.
+//!
+//! **Optional sections** (what `verify synthesize` writes next to the gains, and what
+//! `verify check` and `verify certify` then use unless told otherwise):
+//!
+//! ```toml
+//! [constants]     # the proof constants the bounds use
+//! gamma0 = 0.5    # (27)-(29)
+//! rho_v = 0.5     # (A12)-(A14)
+//! eta_s = 0.5     # (42)-(43)
+//! [premise]       # the disturbance bounds the regions assume (on the window t >= T_v + T_m)
+//! t_max = [...]   # |T_i| <= t_max_i
+//! t_rate_max = [...]  # rate of T_i at the 10 ms time scale (bounds::PREMISE_TIME_SCALE)
+//! t_jump = [...]      # jump of T_i within one 10 ms cell (default 0)
+//! [requirement]   # what the gains were synthesised for
+//! budget = 3.0    # s
+//! accuracy = 1e-3 # rad or m, a number or one per coordinate
+//! torque_limit = [...]  # optional
+//! ```
 
+use crate::bounds::{DisturbanceBounds, ProofConstants};
 use fxt_control::paper::PaperGains;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -107,6 +126,33 @@ fields! {
     reaching.v3 => "v3": "v3 in (19): exponent inside the arctangent; 0 < v3 <= 1";
 }
 
+/// Index into [`FIELDS`] of key `key` in `section` (`None` if there is no such key).
+pub fn field_index(section: &str, key: &str) -> Option<usize> {
+    FIELDS
+        .iter()
+        .position(|f| f.section == section && f.key == key)
+}
+
+/// The keys of `section`, comma-separated (for error messages).
+pub fn section_keys(section: &str) -> String {
+    FIELDS
+        .iter()
+        .filter(|f| f.section == section)
+        .map(|f| f.key)
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The values of field `FIELDS[idx]`.
+pub fn field<const N: usize>(g: &PaperGains<N>, idx: usize) -> [f64; N] {
+    *slot(g, idx)
+}
+
+/// Sets field `FIELDS[idx]` to `values`.
+pub fn set_field<const N: usize>(g: &mut PaperGains<N>, idx: usize, values: [f64; N]) {
+    *slot_mut(g, idx) = values;
+}
+
 /// The TOML key of a `fxt_control` field (`("surface", "big_b1")` → `"B1"`).
 pub fn key_of(section: &str, control: &str) -> Option<&'static str> {
     FIELDS
@@ -137,7 +183,7 @@ pub enum GainFileError {
         message: String,
     },
     /// A top-level key that is not a section of [`SECTIONS`].
-    #[error("{file}: unknown section or key `{section}` = {value}; expected the sections [observer], [surface], [reaching]")]
+    #[error("{file}: unknown section or key `{section}` = {value}; expected the sections [observer], [surface], [reaching] and optionally [constants], [premise], [requirement]")]
     UnknownSection {
         /// File.
         file: String,
@@ -214,6 +260,20 @@ pub enum GainFileError {
         /// Model DOF.
         dof: usize,
     },
+    /// A negative value in an optional section (bounds, times, tolerances).
+    #[error("{file}: [{section}] {field}[{index}] = {value} must be >= 0")]
+    Negative {
+        /// File.
+        file: String,
+        /// Section.
+        section: &'static str,
+        /// Key.
+        field: &'static str,
+        /// Coordinate.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
     /// NaN or ±∞.
     #[error("{file}: [{section}] {field}[{index}] = {value} is not finite")]
     NonFinite {
@@ -238,6 +298,7 @@ impl GainFileError {
             Self::MissingField { field, .. }
             | Self::WrongType { field, .. }
             | Self::WrongLength { field, .. }
+            | Self::Negative { field, .. }
             | Self::NonFinite { field, .. } => Some(field),
             Self::UnknownSection { section, .. } => Some(section),
             _ => None,
@@ -253,6 +314,33 @@ fn number(v: &toml::Value) -> Option<f64> {
     }
 }
 
+/// The optional sections (module docs).
+pub const OPTIONAL_SECTIONS: [&str; 3] = ["constants", "premise", "requirement"];
+
+/// What a synthesised gain set was made for (`[requirement]`).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct RequirementRecord {
+    /// Settling budget (s).
+    pub budget: Option<f64>,
+    /// Accuracy per coordinate (rad or m).
+    pub accuracy: Option<Vec<f64>>,
+    /// Torque limit per coordinate.
+    pub torque_limit: Option<Vec<f64>>,
+}
+
+/// A gain file with its optional sections.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GainFile<const N: usize> {
+    /// The gains.
+    pub gains: PaperGains<N>,
+    /// `[constants]`.
+    pub constants: Option<ProofConstants>,
+    /// `[premise]`.
+    pub premise: Option<DisturbanceBounds>,
+    /// `[requirement]`.
+    pub requirement: Option<RequirementRecord>,
+}
+
 /// Parses gain-file text for a model with `N` coordinates. `file` and `model` are used in
 /// error messages only.
 pub fn parse<const N: usize>(
@@ -260,6 +348,15 @@ pub fn parse<const N: usize>(
     file: &str,
     model: &str,
 ) -> Result<PaperGains<N>, GainFileError> {
+    parse_file(text, file, model).map(|f| f.gains)
+}
+
+/// [`parse`] with the optional sections.
+pub fn parse_file<const N: usize>(
+    text: &str,
+    file: &str,
+    model: &str,
+) -> Result<GainFile<N>, GainFileError> {
     let table: toml::Table = text
         .parse()
         .map_err(|e: toml::de::Error| GainFileError::Syntax {
@@ -267,7 +364,7 @@ pub fn parse<const N: usize>(
             message: e.to_string().trim_end().replace('\n', " "),
         })?;
     for (k, v) in &table {
-        let known = SECTIONS.iter().any(|(s, _)| s == k);
+        let known = SECTIONS.iter().any(|(s, _)| s == k) || OPTIONAL_SECTIONS.contains(&k.as_str());
         if !known || !v.is_table() {
             return Err(GainFileError::UnknownSection {
                 file: file.into(),
@@ -354,7 +451,116 @@ pub fn parse<const N: usize>(
             slot_mut(&mut g, idx).copy_from_slice(&values);
         }
     }
-    Ok(g)
+    let opt = Optional { table: &table, file, model };
+    Ok(GainFile {
+        gains: g,
+        constants: opt.constants()?,
+        premise: opt.premise::<N>()?,
+        requirement: opt.requirement::<N>()?,
+    })
+}
+
+/// Reader of the optional sections.
+struct Optional<'a> {
+    table: &'a toml::Table,
+    file: &'a str,
+    model: &'a str,
+}
+
+impl Optional<'_> {
+    fn section(&self, name: &'static str, keys: &[&'static str]) -> Result<Option<&toml::Table>, GainFileError> {
+        let Some(sec) = self.table.get(name).and_then(|v| v.as_table()) else {
+            return Ok(None);
+        };
+        if let Some((k, v)) = sec.iter().find(|(k, _)| !keys.contains(&k.as_str())) {
+            return Err(GainFileError::UnknownField {
+                file: self.file.into(),
+                section: name.into(),
+                field: k.clone(),
+                value: v.to_string(),
+                expected: keys.join(", "),
+            });
+        }
+        Ok(Some(sec))
+    }
+
+    /// `key` of `sec` as one number per coordinate (`None` if absent).
+    fn values<const N: usize>(&self, sec: &toml::Table, section: &'static str, key: &'static str) -> Result<Option<Vec<f64>>, GainFileError> {
+        let Some(v) = sec.get(key) else { return Ok(None) };
+        let wrong_type = || GainFileError::WrongType {
+            file: self.file.into(),
+            section,
+            field: key,
+            value: v.to_string(),
+            dof: N,
+        };
+        let values: Vec<f64> = match v {
+            toml::Value::Array(a) => {
+                if a.len() != N {
+                    return Err(GainFileError::WrongLength {
+                        file: self.file.into(),
+                        section,
+                        field: key,
+                        value: v.to_string(),
+                        len: a.len(),
+                        model: self.model.into(),
+                        dof: N,
+                    });
+                }
+                a.iter().map(number).collect::<Option<_>>().ok_or_else(wrong_type)?
+            }
+            other => vec![number(other).ok_or_else(wrong_type)?; N],
+        };
+        if let Some((index, &value)) = values.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+            return Err(GainFileError::NonFinite { file: self.file.into(), section, field: key, index, value });
+        }
+        if let Some((index, &value)) = values.iter().enumerate().find(|(_, x)| **x < 0.0) {
+            return Err(GainFileError::Negative { file: self.file.into(), section, field: key, index, value });
+        }
+        Ok(Some(values))
+    }
+
+    fn constants(&self) -> Result<Option<ProofConstants>, GainFileError> {
+        const KEYS: [&str; 3] = ["gamma0", "rho_v", "eta_s"];
+        let Some(sec) = self.section("constants", &KEYS)? else { return Ok(None) };
+        let mut k = ProofConstants::default();
+        for key in KEYS {
+            if let Some(v) = self.values::<1>(sec, "constants", key)? {
+                match key {
+                    "gamma0" => k.gamma0 = v[0],
+                    "rho_v" => k.rho_v = v[0],
+                    _ => k.eta_s = v[0],
+                }
+            }
+        }
+        Ok(Some(k))
+    }
+
+    fn premise<const N: usize>(&self) -> Result<Option<DisturbanceBounds>, GainFileError> {
+        let Some(sec) = self.section("premise", &["t_max", "t_rate_max", "t_jump"])? else { return Ok(None) };
+        let missing = |field: &'static str| GainFileError::MissingField {
+            file: self.file.into(),
+            section: "premise",
+            field,
+            doc: "disturbance bound of the premise",
+        };
+        Ok(Some(DisturbanceBounds {
+            t_max: self.values::<N>(sec, "premise", "t_max")?.ok_or_else(|| missing("t_max"))?,
+            t_rate_max: self.values::<N>(sec, "premise", "t_rate_max")?.ok_or_else(|| missing("t_rate_max"))?,
+            t_jump: self.values::<N>(sec, "premise", "t_jump")?.unwrap_or_else(|| vec![0.0; N]),
+        }))
+    }
+
+    fn requirement<const N: usize>(&self) -> Result<Option<RequirementRecord>, GainFileError> {
+        let Some(sec) = self.section("requirement", &["budget", "accuracy", "torque_limit"])? else {
+            return Ok(None);
+        };
+        Ok(Some(RequirementRecord {
+            budget: self.values::<1>(sec, "requirement", "budget")?.map(|v| v[0]),
+            accuracy: self.values::<N>(sec, "requirement", "accuracy")?,
+            torque_limit: self.values::<N>(sec, "requirement", "torque_limit")?,
+        }))
+    }
 }
 
 fn zero_observer<const N: usize>() -> fxt_control::FasmdobGains<N> {
@@ -401,8 +607,8 @@ fn zero_reaching<const N: usize>() -> fxt_control::ArctanReachingGains<N> {
     }
 }
 
-/// `g` with `N` coordinates: coordinate `i` takes coordinate `i mod M` of `g` (Table 2 for
-/// models with `N ≠ 3`).
+/// `g` with `N` coordinates: coordinate `i` takes coordinate `min(i, M−1)` of `g` (so
+/// Table 2 on a model with `N > 3` coordinates repeats its third column).
 pub fn resize<const M: usize, const N: usize>(g: &PaperGains<M>) -> PaperGains<N> {
     let mut out = PaperGains::<N> {
         observer: zero_observer(),
@@ -413,7 +619,7 @@ pub fn resize<const M: usize, const N: usize>(g: &PaperGains<M>) -> PaperGains<N
         let src = slot(g, idx);
         let dst = slot_mut(&mut out, idx);
         for (i, d) in dst.iter_mut().enumerate() {
-            *d = src[i % M];
+            *d = src[i.min(M - 1)];
         }
     }
     out
@@ -433,12 +639,17 @@ pub fn copy_coordinate<const M: usize, const N: usize>(
 
 /// Reads and parses a gain file for a model with `N` coordinates named `model`.
 pub fn load<const N: usize>(path: &Path, model: &str) -> Result<PaperGains<N>, GainFileError> {
+    load_file(path, model).map(|f| f.gains)
+}
+
+/// [`load`] with the optional sections.
+pub fn load_file<const N: usize>(path: &Path, model: &str) -> Result<GainFile<N>, GainFileError> {
     let file = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|source| GainFileError::Read {
         file: file.clone(),
         source,
     })?;
-    parse(&text, &file, model)
+    parse_file(&text, &file, model)
 }
 
 /// `{:?}` of an `f64` is the shortest round-trip form and always has a `.` or an exponent
@@ -450,6 +661,46 @@ fn fmt_number(x: f64) -> String {
     } else {
         format!("{s}.0")
     }
+}
+
+fn fmt_values(v: &[f64]) -> String {
+    if v.iter().all(|x| x.to_bits() == v[0].to_bits()) {
+        fmt_number(v[0])
+    } else {
+        let parts: Vec<String> = v.iter().map(|&x| fmt_number(x)).collect();
+        format!("[{}]", parts.join(", "))
+    }
+}
+
+/// [`to_toml`] of `f.gains` followed by the optional sections `f` has.
+pub fn file_to_toml<const N: usize>(f: &GainFile<N>, header: &[String]) -> String {
+    let mut s = to_toml(&f.gains, header);
+    if let Some(k) = &f.constants {
+        let _ = writeln!(s, "\n[constants]  # proof constants of the bounds: (27)-(29), (A12)-(A14), (42)-(43)");
+        for (key, v) in [("gamma0", k.gamma0), ("rho_v", k.rho_v), ("eta_s", k.eta_s)] {
+            let _ = writeln!(s, "{key} = {}", fmt_number(v));
+        }
+    }
+    if let Some(p) = &f.premise {
+        let _ = writeln!(s, "\n[premise]  # on t >= T_v + T_m: |T_i| <= t_max_i; at the 10 ms time scale T_i changes at most at rate t_rate_max_i and jumps at most t_jump_i (Assumptions 1-2)");
+        let _ = writeln!(s, "t_max = {}\nt_rate_max = {}", fmt_values(&p.t_max), fmt_values(&p.t_rate_max));
+        if !p.t_jump.is_empty() {
+            let _ = writeln!(s, "t_jump = {}", fmt_values(&p.t_jump));
+        }
+    }
+    if let Some(r) = &f.requirement {
+        let _ = writeln!(s, "\n[requirement]  # what these gains were synthesised for");
+        if let Some(b) = r.budget {
+            let _ = writeln!(s, "budget = {}", fmt_number(b));
+        }
+        if let Some(a) = &r.accuracy {
+            let _ = writeln!(s, "accuracy = {}", fmt_values(a));
+        }
+        if let Some(t) = &r.torque_limit {
+            let _ = writeln!(s, "torque_limit = {}", fmt_values(t));
+        }
+    }
+    s
 }
 
 /// Writes `g` as a gain file: `header` lines as comments, every field with its doc line,
@@ -466,14 +717,7 @@ pub fn to_toml<const N: usize>(g: &PaperGains<N>, header: &[String]) -> String {
             .enumerate()
             .filter(|(_, f)| f.section == section)
         {
-            let v = slot(g, idx);
-            let value = if v.iter().all(|x| x.to_bits() == v[0].to_bits()) {
-                fmt_number(v[0])
-            } else {
-                let parts: Vec<String> = v.iter().map(|&x| fmt_number(x)).collect();
-                format!("[{}]", parts.join(", "))
-            };
-            let _ = writeln!(s, "# {}\n{} = {}", f.doc, f.key, value);
+            let _ = writeln!(s, "# {}\n{} = {}", f.doc, f.key, fmt_values(slot(g, idx)));
         }
     }
     s
@@ -495,6 +739,24 @@ mod tests {
         let g = PaperGains::paper_table2();
         let text = to_toml(&g, &[]);
         assert_eq!(parse::<3>(&text, "x", "m").unwrap(), g);
+    }
+
+    #[test]
+    fn optional_sections_round_trip_and_are_checked() {
+        let f = GainFile::<3> {
+            gains: PaperGains::paper_table2(),
+            constants: Some(ProofConstants { gamma0: 0.3, rho_v: 0.7, eta_s: 0.6 }),
+            premise: Some(DisturbanceBounds { t_max: vec![1.0, 2.0, 3.0], t_rate_max: vec![0.5; 3], t_jump: vec![0.01; 3] }),
+            requirement: Some(RequirementRecord { budget: Some(3.0), accuracy: Some(vec![1e-3; 3]), torque_limit: None }),
+        };
+        let text = file_to_toml(&f, &[]);
+        assert_eq!(parse_file::<3>(&text, "x", "m").unwrap(), f);
+        let bad = text.replace("t_rate_max = 0.5", "t_rate_max = [0.5, 0.5]");
+        let e = parse_file::<3>(&bad, "g.toml", "m").unwrap_err().to_string();
+        assert!(e.contains("g.toml") && e.contains("[premise]") && e.contains("t_rate_max") && e.contains("has 2 values"), "{e}");
+        let bad = text.replace("gamma0 = 0.3", "gamma = 0.3");
+        let e = parse_file::<3>(&bad, "g.toml", "m").unwrap_err().to_string();
+        assert!(e.contains("[constants] unknown field `gamma`"), "{e}");
     }
 
     #[test]

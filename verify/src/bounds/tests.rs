@@ -1,4 +1,8 @@
+use super::observer::{observer_coefficients, observer_forms, paper_system};
+use super::reaching::reaching_forms;
 use super::*;
+use fxt_control::{ArctanReachingGains, FasmdobGains, NftsmGains};
+use std::f64::consts::FRAC_PI_2;
 
 fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()
@@ -76,52 +80,61 @@ fn random_constants(r: &mut Rng) -> ProofConstants {
     }
 }
 
+fn phases(b: &Bounds) -> [&PhaseBound; 5] {
+    [
+        &b.observer,
+        &b.observer_paper_system,
+        &b.reaching,
+        &b.sliding_e1,
+        &b.sliding_e2,
+    ]
+}
+
 fn all_forms(b: &Bounds) -> impl Iterator<Item = &FormBound> {
-    [&b.observer, &b.reaching, &b.sliding_e1, &b.sliding_e2]
-        .into_iter()
-        .flat_map(|p| p.forms.iter().flatten())
+    phases(b).into_iter().flat_map(|p| p.forms.iter().flatten())
+}
+
+/// Table 2 and 50 random gain sets with random proof constants.
+fn samples() -> Vec<(PaperGains<1>, ProofConstants)> {
+    let mut r = Rng(7);
+    let mut v = vec![(
+        gains_file_resize(&PaperGains::paper_table2()),
+        ProofConstants::default(),
+    )];
+    for _ in 0..50 {
+        v.push((random_gains(&mut r), random_constants(&mut r)));
+    }
+    v
+}
+
+fn gains_file_resize(g: &PaperGains<3>) -> PaperGains<1> {
+    crate::gains_file::resize::<3, 1>(g)
 }
 
 #[test]
-fn corrected_formulas_are_the_split_bounds_of_the_comparison_systems() {
-    // The corrected closed forms (written out as in the paper) equal the split bound
-    // ∫₀¹dV/(aV+cV^q) + ∫₁^∞dV/(bV^p) of each form's comparison system, for Table 2 and
-    // random gains — the derivation of every correction, checked.
-    let mut r = Rng(7);
-    let mut all = vec![bounds(
-        &PaperGains::paper_table2(),
-        &ProofConstants::default(),
-    )];
-    for _ in 0..50 {
-        let g = random_gains(&mut r);
-        let k = random_constants(&mut r);
-        all.push(bounds(&g, &k));
-    }
-    for b in &all {
-        for f in all_forms(b) {
-            let split = f.system.split_bound();
-            assert!(
-                rel(f.corrected, split) < 1e-12,
-                "{}: {} vs split {split}",
-                f.label,
-                f.corrected
-            );
-            // And the split bound is the sum of the two sub-integrals by quadrature.
-            let s = &f.system;
-            let q1 = Comparison { b: 0.0, ..*s }.integral(0.0, 1.0);
-            let q2 = Comparison {
-                a: 0.0,
-                c: 0.0,
-                ..*s
-            }
-            .integral(1.0, f64::INFINITY);
-            assert!(
-                rel(q1 + q2, split) < 1e-10,
-                "{}: {} vs {split}",
-                f.label,
-                q1 + q2
-            );
+fn corrected_formulas_are_the_printed_pairings_of_the_comparison_systems() {
+    // Each corrected closed form (written out as in the paper) equals the split of its
+    // form's comparison system that the paper's printed formula evaluates: linear term
+    // below 1 for (A16) and (39), above 1 for (31)/(33), no linear term for (43).
+    for (g, k) in samples() {
+        let b = bounds(&g, &k);
+        let paper_obs = observer_forms(&paper_system(&g.observer, 0), k.rho_v);
+        for (f, s) in b.observer.forms[0].iter().zip(&paper_obs) {
+            assert!(rel(f.corrected, s.split_low_linear()) < 1e-12, "{}", f.label);
         }
+        for f in &b.reaching.forms[0] {
+            let split = f.system.split_high_linear();
+            assert!(rel(f.corrected, split) < 1e-12, "{}: {} vs {split}", f.label, f.corrected);
+            // and that split is the sum of its two sub-integrals, by quadrature.
+            let s = f.system;
+            let lo = Comparison { a: 0.0, b: 0.0, ..s }.integral(0.0, 1.0);
+            let hi = Comparison { c: 0.0, ..s }.integral(1.0, f64::INFINITY);
+            assert!(rel(lo + hi, split) < 1e-10, "{}", f.label);
+        }
+        let e1 = &b.sliding_e1.forms[0][0];
+        assert!(rel(e1.corrected, e1.system.split_low_linear()) < 1e-12);
+        let e2 = &b.sliding_e2.forms[0][0];
+        assert!(rel(e2.corrected, e2.system.split_at(1.0)) < 1e-12);
     }
 }
 
@@ -130,47 +143,64 @@ fn table2_printed_formulas_are_negative_corrected_are_not() {
     let b = bounds(&PaperGains::paper_table2(), &ProofConstants::default());
     for i in 0..3 {
         // (A16)/(A17), (31)/(33), (43): negative as printed.
-        for f in &b.observer.forms[i] {
-            assert!(f.as_printed < 0.0, "{}: {}", f.label, f.as_printed);
-        }
-        for f in &b.reaching.forms[i] {
+        for f in b.observer.forms[i].iter().chain(&b.reaching.forms[i]) {
             assert!(f.as_printed < 0.0, "{}: {}", f.label, f.as_printed);
         }
         assert!(b.sliding_e2.as_printed[i] < 0.0);
         // (39) is right as printed.
         assert_eq!(b.sliding_e1.as_printed[i], b.sliding_e1.corrected[i]);
         assert!(b.sliding_e1.as_printed[i] > 0.0);
-        for p in [&b.observer, &b.reaching, &b.sliding_e1, &b.sliding_e2] {
-            assert!(p.corrected[i] >= p.exact[i] && p.exact[i] > 0.0, "{p:?}");
-        }
     }
-    // Hand values, coordinate 0 (BOUNDS.md): K5 = 2, Λ1 = 2^0.75/(π/2), Λ2 = 2^1.1/(π/2).
+    // Reaching, corrected = printed (33) with its signs fixed, gamma0 = 0.5, K5 = 2K4,
+    // P = L3 pi/2: coordinate 0 (K4 = L1 = L2 = 1) by hand, T_s2 dominates.
     let l1 = 2f64.powf(0.75) / FRAC_PI_2;
     let l2 = 2f64.powf(1.1) / FRAC_PI_2;
-    let t_s3 = 2.0 * (1.0 + 2.0 / l1).ln() / (2.0 * 0.5) + 2.0 / (0.5 * l2 * 0.2);
-    assert!(rel(b.reaching.corrected[0], t_s3) < 1e-12);
-    // Observer: K_v4 = 2^-0.1 (capped), K_v2 = 1 (capped), K_v3 = 20; T_v2 dominates.
+    let t_s2 = 2.0 * (1.0 + 2.0 / l2).ln() / (2.0 * 0.2) + 2.0 / (0.5 * l1 * 0.5);
+    assert!(rel(b.reaching.corrected[0], t_s2) < 1e-12);
+    for (got, want) in b.reaching.corrected.iter().zip([11.984, 5.992, 5.992]) {
+        assert!((got - want).abs() < 5e-4, "corrected T_m {got} vs {want}");
+    }
+    // Observer (A11): K_v4 = 2^-0.1 (capped), K_v2 = 1 (capped), K_v3 = 20; T_v2 dominates.
     let t_v2 = 2.0 * (21f64).ln() / (20.0 * 0.3) + 2.0 / (0.5 * 2f64.powf(-0.1) * 0.2);
     assert!(rel(b.observer.corrected[0], t_v2) < 1e-12);
+    // (A11)'s own tightest split: at most the split at 1 with the linear term on both
+    // sides (4.06 s), at least its exact bound (3.969 s).
+    let p = &b.observer_paper_system;
+    assert!(p.tightest[0] <= 4.06 && p.tightest[0] >= p.exact[0]);
+    assert!((p.exact[0] - 3.969).abs() < 1e-3, "{}", p.exact[0]);
 }
 
 #[test]
-fn corrected_bounds_dominate_exact_for_random_valid_gains() {
+fn exact_tightest_corrected_are_ordered_for_random_valid_gains() {
     let mut r = Rng(0x5eed);
     for n in 0..300 {
         let g = random_gains(&mut r);
         let k = random_constants(&mut r);
         let b = bounds(&g, &k);
         for f in all_forms(&b) {
+            let tol = 1.0 + 1e-12;
             assert!(
-                f.exact > 0.0 && f.exact.is_finite() && f.corrected >= f.exact * (1.0 - 1e-12),
-                "set {n}, {}: corrected {} < exact {} ({:?})",
+                f.exact > 0.0 && f.exact.is_finite(),
+                "set {n}, {}: exact {}",
                 f.label,
-                f.corrected,
+                f.exact
+            );
+            assert!(
+                f.exact <= f.tightest * tol && f.tightest <= f.corrected * tol,
+                "set {n}, {}: exact {} tightest {} corrected {} ({:?})",
+                f.label,
                 f.exact,
+                f.tightest,
+                f.corrected,
                 f.system
             );
         }
+        for p in phases(&b) {
+            assert!(p.exact[0] <= p.tightest[0] * (1.0 + 1e-12));
+            assert!(p.tightest[0] <= p.corrected[0] * (1.0 + 1e-12));
+        }
+        // The direct observer system dominates (A11)'s coefficient-wise.
+        assert!(b.observer.exact[0] <= b.observer_paper_system.exact[0] * (1.0 + 1e-12));
     }
 }
 
@@ -179,27 +209,9 @@ fn exact_bound_is_the_settling_time_of_the_comparison_ode() {
     // Independent of the quadrature: integrate V̇ = −(aV + bV^p + cV^q) in x = ln V with RK4
     // from V0 = 1e8 down to V = 1e-8 and compare the elapsed time with ∫_{1e-8}^{1e8}.
     for s in [
-        Comparison {
-            a: 2.0,
-            b: 1.3646,
-            p: 1.1,
-            c: 1.0706,
-            q: 0.75,
-        },
-        Comparison {
-            a: 0.0,
-            b: 0.5,
-            p: 1.6,
-            c: 2.0,
-            q: 0.3,
-        },
-        Comparison {
-            a: 20.0,
-            b: 0.47,
-            p: 1.1,
-            c: 1.0,
-            q: 0.85,
-        },
+        Comparison { a: 2.0, b: 1.3646, p: 1.1, c: 1.0706, q: 0.75 },
+        Comparison { a: 0.0, b: 0.5, p: 1.6, c: 2.0, q: 0.3 },
+        Comparison { a: 20.0, b: 0.47, p: 1.1, c: 1.0, q: 0.85 },
     ] {
         let rhs = |x: f64| -s.rate(x.exp()) / x.exp();
         let (x_end, mut x, mut t) = ((1e-8f64).ln(), (1e8f64).ln(), 0.0);
@@ -228,40 +240,27 @@ fn exact_bound_is_the_settling_time_of_the_comparison_ode() {
 fn lemma1_corrected_form_is_the_a_zero_split_bound() {
     // Lemma 1 (3) corrected: T ≤ 1/(αη(p−1)) + 1/(βη(1−v)) for V̇ ≤ −η(αV^p + βV^v).
     let (alpha, beta, p, v, eta) = (1.7, 0.4, 1.4, 0.6, 0.5);
-    let s = Comparison {
-        a: 0.0,
-        b: eta * alpha,
-        p,
-        c: eta * beta,
-        q: v,
-    };
+    let s = Comparison { a: 0.0, b: eta * alpha, p, c: eta * beta, q: v };
     let corrected = 1.0 / (alpha * eta * (p - 1.0)) + 1.0 / (beta * eta * (1.0 - v));
     let printed = 1.0 / (alpha * eta * (1.0 - p)) + 1.0 / (beta * eta * (1.0 - v));
-    assert!(rel(s.split_bound(), corrected) < 1e-14);
-    assert!(s.least_bound() < corrected && s.least_bound() > 0.0);
+    assert!(rel(s.split_low_linear(), corrected) < 1e-14);
+    assert!(rel(s.split_at(1.0), corrected) < 1e-14);
+    assert!(s.least_bound() < s.tightest() && s.tightest() < corrected);
     // The printed first term is negative: it subtracts time.
     assert!(1.0 / (alpha * eta * (1.0 - p)) < 0.0 && printed < corrected);
-    assert!(
-        rel(
-            s.least_bound(),
-            beta_closed_form(eta * alpha, p, eta * beta, v)
-        ) < 1e-11
-    );
+    assert!(rel(s.least_bound(), beta_closed_form(eta * alpha, p, eta * beta, v)) < 1e-11);
 }
 
 #[test]
-fn forms_are_linear_in_their_base_coefficients() {
-    // The synthesis reads each form's multipliers by calling the form functions with unit
-    // coefficients; check the contract (scaling one base coefficient scales one field).
-    let base = observer_forms(1.0, 1.0, 1.0, 1.1, 0.85, 0.3);
-    let scaled = observer_forms(2.0, 3.0, 5.0, 1.1, 0.85, 0.3);
-    for (u, s) in base.iter().zip(&scaled) {
-        assert_eq!((s.a, s.b, s.c), (2.0 * u.a, 3.0 * u.b, 5.0 * u.c));
-    }
-    let base = reaching_forms(1.0, 1.0, 1.0, 1.1, 0.75, 0.4);
-    let scaled = reaching_forms(2.0, 3.0, 5.0, 1.1, 0.75, 0.4);
-    for (u, s) in base.iter().zip(&scaled) {
-        assert_eq!((s.a, s.b, s.c), (2.0 * u.a, 3.0 * u.b, 5.0 * u.c));
+fn forms_move_the_split_constant_onto_one_term_each() {
+    let base = Comparison { a: 2.0, b: 3.0, p: 1.1, c: 5.0, q: 0.85 };
+    let obs = observer_forms(&base, 0.3);
+    assert_eq!([obs[0].a, obs[1].b, obs[2].c], [0.3 * 2.0, 0.3 * 3.0, 0.3 * 5.0]);
+    let rea = reaching_forms(&base, 0.4);
+    assert_eq!([rea[0].a, rea[1].c, rea[2].b], [0.4 * 2.0, 0.4 * 5.0, 0.4 * 3.0]);
+    for f in obs.iter().chain(&rea) {
+        let changed = [f.a != base.a, f.b != base.b, f.c != base.c];
+        assert_eq!(changed.iter().filter(|c| **c).count(), 1, "{f:?}");
     }
 }
 
@@ -274,12 +273,8 @@ fn observer_mu_correction_only_below_one() {
     let c = observer_coefficients(&g, 0);
     assert!(rel(c.mu_factors[0], 0.25f64.powf(1.1)) < 1e-15);
     assert!(rel(c.mu_factors[2], 0.25) < 1e-15);
-    let l = observer_linear(g.eta[0], g.gamma[0], g.mu[0]);
-    let (kv4, kv2, kv3) = c.corrected();
-    let expect4 = (l.alpha_factor * g.alpha_s[0]).min(l.kv4_cap);
-    let expect2 = (l.beta_factor * g.beta_s[0]).min(l.kv2_cap);
-    let expect3 = (l.ks_factor * g.k_s[0]).min(l.k1_factor * g.k1[0]);
-    assert!(rel(kv4, expect4) < 1e-14 && rel(kv2, expect2) < 1e-14 && rel(kv3, expect3) < 1e-14);
+    let s = paper_system(&g, 0);
+    assert!(rel(s.a, c.kv3 * 0.25) < 1e-15 && rel(s.b, c.kv4 * 0.25f64.powf(1.1)) < 1e-15);
 }
 
 #[test]
@@ -295,13 +290,20 @@ fn constants_checks_and_regions() {
     let d = DisturbanceBounds {
         t_max: vec![10.0; 3],
         t_rate_max: vec![1.0; 3],
+        t_jump: vec![],
     };
     let r = regions(&g, &ProofConstants::default(), &d);
-    // (32) fixed point: χ̄/(K4(1−γ0)) = 10/(1·0.5).
-    assert!(rel(r.reaching_s_32[0], 20.0) < 1e-14);
-    assert!(r.reaching_s[0] <= r.reaching_s_32[0]);
+    // Direct observer region: min(χ/((1−ρ)K_s), (χ/((1−ρ)α))^{1/η}, (χ/((1−ρ)β))^{1/γ})
+    // = min(1/20, (1/7.5)^{1/1.2}, (1/7.5)^{1/0.7}).
+    let sigma = (1.0f64 / 20.0).min((1.0f64 / 7.5).powf(1.0 / 0.7));
+    assert!(rel(r.observer_sigma[0], sigma) < 1e-14);
+    // (A18) of V3 cannot fall below χ/√(1−ρ) = √2: the floor the direct region removes.
+    assert!(r.observer_sigma_paper[0] >= 2f64.sqrt());
     // Π_s at χ = 1: ½ + ½^1.1 + ½^0.85 + 10.
     let pi = 0.5 + 0.5f64.powf(1.1) + 0.5f64.powf(0.85) + 10.0;
     assert!(rel(r.pi_s[0], pi) < 1e-14);
-    assert!(r.sliding_e.iter().all(|e| *e > 0.0 && *e <= 0.05));
+    // (34) without observer, form (27): χ̄/(K4(1−γ0)) = 20 bounds the min from above.
+    assert!(r.reaching_s_without_observer[0] <= 20.0 * (1.0 + 1e-14));
+    assert!(r.reaching_s[0] < r.reaching_s_without_observer[0]);
+    assert!(r.sliding_e_printed.iter().all(|e| *e > 0.0 && *e <= 0.05));
 }

@@ -17,7 +17,7 @@
 //!
 //! `T` is the exact lumped disturbance of (7) (see [`crate::sim`]).
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Windows and thresholds of the metrics.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -57,6 +57,236 @@ fn in_window(t: f64, w: (f64, f64)) -> bool {
     t >= w.0 && t < w.1
 }
 
+/// What a certificate measures along a run, on top of the paper's metrics: the times the
+/// bounds are about, and the premise (Assumptions 1–2) along the run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ProbeConfig {
+    /// Accuracy `εᵢ`: `settling_time` is the last time `|eᵢ| > εᵢ`.
+    pub accuracy: Vec<f64>,
+    /// Observer region `σ̄ᵢ`: `observer_time` is the last time `|Tᵢ − T̂ᵢ| > σ̄ᵢ`.
+    pub sigma_region: Vec<f64>,
+    /// Reaching region `θᵢ`: `reaching_time` is the last time `|sᵢ| > θᵢ`.
+    pub s_region: Vec<f64>,
+    /// Start of each coordinate's premise window: `sup_t_rate[i]` is taken over
+    /// `[window_start[i], end]`.
+    pub window_start: Vec<f64>,
+    /// `[start, end)` of `steady_mean_abs_error` and `steady_max_abs_error`.
+    pub steady_window: (f64, f64),
+}
+
+impl ProbeConfig {
+    /// `Err` naming the first invalid setting for a model with `n` coordinates.
+    pub fn validate(&self, n: usize) -> Result<(), String> {
+        for (name, v) in [
+            ("accuracy", &self.accuracy),
+            ("sigma_region", &self.sigma_region),
+            ("s_region", &self.s_region),
+            ("window_start", &self.window_start),
+        ] {
+            if v.len() != n {
+                return Err(format!("probe {name} has {} values for {n} coordinates", v.len()));
+            }
+            let positive = name != "window_start";
+            if let Some(x) = v.iter().find(|x| x.is_nan() || **x < 0.0 || (positive && **x == 0.0)) {
+                return Err(format!("probe {name} value {x} must be {}", if positive { "> 0" } else { ">= 0" }));
+            }
+        }
+        let (a, b) = self.steady_window;
+        if !(a >= 0.0 && a <= b) {
+            return Err(format!("probe steady window [{a}, {b}) must have 0 <= start <= end"));
+        }
+        Ok(())
+    }
+}
+
+/// What the probe measured (per coordinate; `None` where the controller has no such
+/// quantity, e.g. no observer).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ProbeResult {
+    /// Last time `|eᵢ| > εᵢ` (0 if never).
+    pub settling_time: Vec<f64>,
+    /// Last time `|Tᵢ − T̂ᵢ| > σ̄ᵢ` (the last entry into the observer region).
+    pub observer_time: Option<Vec<f64>>,
+    /// Last time `|sᵢ| > θᵢ` (the last entry into the reaching region).
+    pub reaching_time: Option<Vec<f64>>,
+    /// `sup |Tᵢ|` over the premise window (Assumption 1).
+    pub sup_t: Vec<f64>,
+    /// The rate of `Tᵢ` at the premise time scale over the premise window (Assumption 2;
+    /// [`RateMeter`]).
+    pub sup_t_rate: Vec<f64>,
+    /// The jump of `Tᵢ` at that scale ([`RateMeter`]).
+    pub t_jump: Vec<f64>,
+    /// `sup |Ṫᵢ|` by differences of consecutive samples (for comparison: it measures the
+    /// integrator's step where `T` is not smooth).
+    pub sup_t_rate_pointwise: Vec<f64>,
+    /// Mean `|eᵢ|` over the steady window.
+    pub steady_mean_abs_error: Option<Vec<f64>>,
+    /// Max `|eᵢ|` over the steady window.
+    pub steady_max_abs_error: Option<Vec<f64>>,
+}
+
+/// The rate and the jump of a sampled signal at time scale `Δ`
+/// ([`crate::bounds::PREMISE_TIME_SCALE`]): over consecutive windows of at least `Δ` from
+/// `start`, `rate = max |x(end) − x(begin)|/(t_end − t_begin)` (the slopes of the
+/// interpolation of `x` on the window ends) and `jump = max(max x − min x)` within a window
+/// (how far `x` strays from that interpolation).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RateMeter {
+    scale: f64,
+    start: f64,
+    anchor: Option<(f64, f64)>,
+    lo: f64,
+    hi: f64,
+    /// The rate so far.
+    pub rate: f64,
+    /// The jump so far (including the open window).
+    pub jump: f64,
+}
+
+impl RateMeter {
+    /// A meter at time scale `scale` from `start` on.
+    pub fn new(scale: f64, start: f64) -> Self {
+        Self { scale, start, anchor: None, lo: 0.0, hi: 0.0, rate: 0.0, jump: 0.0 }
+    }
+
+    /// Adds the sample `x(t)` (increasing `t`).
+    #[inline]
+    pub fn push(&mut self, t: f64, x: f64) {
+        if t < self.start {
+            return;
+        }
+        let Some((t0, x0)) = self.anchor else {
+            self.anchor = Some((t, x));
+            (self.lo, self.hi) = (x, x);
+            return;
+        };
+        self.lo = self.lo.min(x);
+        self.hi = self.hi.max(x);
+        self.jump = self.jump.max(self.hi - self.lo);
+        if t - t0 >= self.scale {
+            self.rate = self.rate.max((x - x0).abs() / (t - t0));
+            self.anchor = Some((t, x));
+            (self.lo, self.hi) = (x, x);
+        }
+    }
+}
+
+/// Online accumulator of [`ProbeResult`].
+#[derive(Clone, Debug)]
+struct Probe<const N: usize> {
+    cfg: ProbeConfig,
+    last_e: [f64; N],
+    last_sigma: [f64; N],
+    last_s: [f64; N],
+    has_sigma: bool,
+    has_s: bool,
+    sup_t: [f64; N],
+    rate: [RateMeter; N],
+    sup_pointwise: [f64; N],
+    prev: Option<(f64, [f64; N])>,
+    sum_e: [f64; N],
+    max_e: [f64; N],
+    w_e: f64,
+}
+
+impl<const N: usize> Probe<N> {
+    fn new(cfg: ProbeConfig) -> Self {
+        let rate = core::array::from_fn(|i| RateMeter::new(crate::bounds::PREMISE_TIME_SCALE, cfg.window_start[i]));
+        Self {
+            cfg,
+            last_e: [0.0; N],
+            last_sigma: [0.0; N],
+            last_s: [0.0; N],
+            has_sigma: false,
+            has_s: false,
+            sup_t: [0.0; N],
+            rate,
+            sup_pointwise: [0.0; N],
+            prev: None,
+            sum_e: [0.0; N],
+            max_e: [0.0; N],
+            w_e: 0.0,
+        }
+    }
+
+    #[inline]
+    fn push(&mut self, t: f64, x: &ProbeSample<'_, N>, w: f64) {
+        let c = &self.cfg;
+        let steady = in_window(t, c.steady_window);
+        for i in 0..N {
+            let ae = x.e[i].abs();
+            if ae > c.accuracy[i] {
+                self.last_e[i] = t;
+            }
+            if steady {
+                self.sum_e[i] += w * ae;
+                self.max_e[i] = self.max_e[i].max(ae);
+            }
+            if t >= c.window_start[i] {
+                self.sup_t[i] = self.sup_t[i].max(x.t_true[i].abs());
+            }
+            self.rate[i].push(t, x.t_true[i]);
+        }
+        if steady {
+            self.w_e += w;
+        }
+        if let Some(sigma) = x.est_err {
+            self.has_sigma = true;
+            for i in 0..N {
+                if sigma[i].abs() > c.sigma_region[i] {
+                    self.last_sigma[i] = t;
+                }
+            }
+        }
+        if let Some(s) = x.s {
+            self.has_s = true;
+            for i in 0..N {
+                if s[i].abs() > c.s_region[i] {
+                    self.last_s[i] = t;
+                }
+            }
+        }
+        if let Some((t0, t_prev)) = &self.prev {
+            if t > *t0 {
+                for i in 0..N {
+                    if *t0 >= c.window_start[i] {
+                        let rate = ((x.t_true[i] - t_prev[i]) / (t - t0)).abs();
+                        self.sup_pointwise[i] = self.sup_pointwise[i].max(rate);
+                    }
+                }
+            }
+        }
+        self.prev = Some((t, *x.t_true));
+    }
+
+    fn finish(&self) -> ProbeResult {
+        let steady = (self.w_e > 0.0).then(|| self.sum_e.iter().map(|s| s / self.w_e).collect());
+        ProbeResult {
+            settling_time: self.last_e.to_vec(),
+            observer_time: self.has_sigma.then(|| self.last_sigma.to_vec()),
+            reaching_time: self.has_s.then(|| self.last_s.to_vec()),
+            sup_t: self.sup_t.to_vec(),
+            sup_t_rate: self.rate.iter().map(|m| m.rate).collect(),
+            t_jump: self.rate.iter().map(|m| m.jump).collect(),
+            sup_t_rate_pointwise: self.sup_pointwise.to_vec(),
+            steady_mean_abs_error: steady,
+            steady_max_abs_error: (self.w_e > 0.0).then(|| self.max_e.to_vec()),
+        }
+    }
+}
+
+/// One sample as the probe sees it.
+pub(crate) struct ProbeSample<'a, const N: usize> {
+    /// Tracking error `e`.
+    pub e: &'a [f64; N],
+    /// Exact lumped disturbance `T`.
+    pub t_true: &'a [f64; N],
+    /// `T − T̂`, if the controller has an observer.
+    pub est_err: Option<&'a [f64; N]>,
+    /// Sliding variable `s`, if the controller has one.
+    pub s: Option<&'a [f64; N]>,
+}
+
 /// Online accumulator of [`Metrics`].
 #[derive(Clone, Debug)]
 pub struct MetricsAccumulator<const N: usize> {
@@ -76,12 +306,20 @@ pub struct MetricsAccumulator<const N: usize> {
     has_estimate: bool,
     t_last: f64,
     samples: usize,
+    probe: Option<Probe<N>>,
 }
 
 impl<const N: usize> MetricsAccumulator<N> {
     /// Empty accumulator.
     pub fn new(windows: MetricWindows) -> Self {
+        Self::with_probe(windows, None)
+    }
+
+    /// Empty accumulator that also runs the certificate probe `probe` (validated by the
+    /// caller, [`ProbeConfig::validate`]).
+    pub fn with_probe(windows: MetricWindows, probe: Option<ProbeConfig>) -> Self {
         Self {
+            probe: probe.map(Probe::new),
             windows,
             last_e_above: [None; N],
             last_est_above: [None; N],
@@ -162,6 +400,19 @@ impl<const N: usize> MetricsAccumulator<N> {
         self.samples += 1;
     }
 
+    /// Whether the probe is on and needs the sliding variable.
+    pub(crate) fn probe_wants_s(&self) -> bool {
+        self.probe.is_some()
+    }
+
+    /// One probe sample (no-op without a probe), weighted like [`Self::push`].
+    #[inline]
+    pub(crate) fn push_probe(&mut self, t: f64, x: &ProbeSample<'_, N>, w: f64) {
+        if let Some(p) = &mut self.probe {
+            p.push(t, x, w);
+        }
+    }
+
     /// The metrics of the samples pushed so far.
     pub fn finish(&self) -> Metrics {
         let mean = |sum: &[f64; N], w: f64| (w > 0.0).then(|| sum.iter().map(|s| s / w).collect());
@@ -193,6 +444,7 @@ impl<const N: usize> MetricsAccumulator<N> {
             },
             t_end: self.t_last,
             samples: self.samples,
+            probe: self.probe.as_ref().map(Probe::finish),
         }
     }
 }
@@ -227,6 +479,8 @@ pub struct Metrics {
     pub t_end: f64,
     /// Number of samples.
     pub samples: usize,
+    /// The certificate probe's measurements, if it ran.
+    pub probe: Option<ProbeResult>,
 }
 
 #[cfg(test)]

@@ -60,7 +60,7 @@ pub mod ode;
 pub mod series;
 
 pub use error::{SimError, StateReport};
-pub use metrics::{MetricWindows, Metrics, MetricsAccumulator};
+pub use metrics::{MetricWindows, Metrics, MetricsAccumulator, ProbeConfig, ProbeResult, RateMeter};
 pub use ode::{Dopri5Options, OdeState};
 pub use series::{Record, TimeSeries};
 
@@ -142,20 +142,21 @@ pub struct DivergenceBounds {
 }
 
 impl Default for DivergenceBounds {
-    /// `|q| ≤ 1e4`, `|q̇| ≤ 1e3`, `|τ| ≤ 1e6`: orders of magnitude beyond any motion of the
-    /// paper's robot (peak torque ≈ 272 N·m, velocities ≈ 1 rad/s), so only a genuinely
-    /// unstable run trips them.
+    /// `|q| ≤ 1e6`, `|q̇| ≤ 1e6`, `|τ| ≤ 1e12`: far beyond any motion a controller can
+    /// mean, so only a genuinely unstable run trips them. (Fixed-time gains started from
+    /// the far corners of a joint range legitimately command torques of 10⁶ N·m on the
+    /// paper's robot; a torque limit is a requirement, not a divergence.)
     fn default() -> Self {
         Self {
-            max_abs_q: 1e4,
-            max_abs_qd: 1e3,
-            max_abs_tau: 1e6,
+            max_abs_q: 1e6,
+            max_abs_qd: 1e6,
+            max_abs_tau: 1e12,
         }
     }
 }
 
 /// Run settings.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct SimConfig {
     /// Simulated time (s).
     pub duration: f64,
@@ -169,6 +170,8 @@ pub struct SimConfig {
     pub windows: MetricWindows,
     /// Divergence limits.
     pub bounds: DivergenceBounds,
+    /// What a certificate measures (off by default).
+    pub probe: Option<ProbeConfig>,
 }
 
 impl Default for SimConfig {
@@ -181,6 +184,7 @@ impl Default for SimConfig {
             record_interval: Some(1e-3),
             windows: MetricWindows::default(),
             bounds: DivergenceBounds::default(),
+            probe: None,
         }
     }
 }
@@ -228,6 +232,7 @@ impl SimConfig {
                 return bad(format!("record_interval = {r} must be finite and > 0"));
             }
         }
+
         let b = &self.bounds;
         for (name, v) in [
             ("max_abs_q", b.max_abs_q),
@@ -389,7 +394,7 @@ where
         Self {
             cl,
             cfg,
-            acc: MetricsAccumulator::new(cfg.windows),
+            acc: MetricsAccumulator::with_probe(cfg.windows, cfg.probe.clone()),
             records: Vec::with_capacity(cap),
             next_record: 0.0,
             t_hat_idx: t_hat_indices::<N, C::State>(),
@@ -457,6 +462,17 @@ where
             v
         });
         self.acc.push(t, &e, tau, est.as_ref(), w);
+        if self.acc.probe_wants_s() {
+            let m = Measurement { t, q: *q, qd: *qd };
+            let s = self.cl.controller.diagnostics(&m, &r, x).s;
+            let sample = metrics::ProbeSample {
+                e: &e,
+                t_true: &t_true,
+                est_err: est.as_ref(),
+                s: s.as_ref(),
+            };
+            self.acc.push_probe(t, &sample, w);
+        }
         if let Some(interval) = self.cfg.record_interval {
             if t >= self.next_record - 1e-9 * interval {
                 let m = Measurement { t, q: *q, qd: *qd };
@@ -536,6 +552,9 @@ where
     D: Fn(f64) -> [f64; N],
 {
     cfg.validate()?;
+    if let Some(p) = &cfg.probe {
+        p.validate(N).map_err(SimError::Config)?;
+    }
     if let Some((i, v)) = init
         .q
         .iter()

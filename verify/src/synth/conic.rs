@@ -117,6 +117,38 @@ impl Program {
         self.n_cones += 1;
     }
 
+    /// `x(z)·y(z) ≥ 1`, `x, y ≥ 0` (both linear forms) as the second-order cone
+    /// `‖(2, x − y)‖ ≤ x + y`.
+    pub fn hyperbolic(&mut self, x: &Lin, y: &Lin) {
+        let neg = |l: &Lin| l.iter().map(|&(v, c)| (v, -c)).collect::<Lin>();
+        let sum = combine(&[(1.0, x), (1.0, y)]);
+        let diff = combine(&[(1.0, x), (-1.0, y)]);
+        self.rows.extend([neg(&sum), neg(&diff), Vec::new()]);
+        self.b.extend([0.0, 0.0, 2.0]);
+        self.cones.push(SupportedConeT::SecondOrderConeT(3));
+        self.n_cones += 1;
+    }
+
+    /// `u² ≤ x·y`, `x, y ≥ 0` (rotated second-order cone `‖(x − y, 2u)‖ ≤ x + y`).
+    pub fn geo_mean2(&mut self, x: &Lin, y: &Lin, u: usize) {
+        let neg = |l: &Lin| l.iter().map(|&(v, c)| (v, -c)).collect::<Lin>();
+        let sum = combine(&[(1.0, x), (1.0, y)]);
+        let diff = combine(&[(1.0, x), (-1.0, y)]);
+        self.rows.extend([neg(&sum), neg(&diff), vec![(u, -2.0)]]);
+        self.b.extend([0.0, 0.0, 0.0]);
+        self.cones.push(SupportedConeT::SecondOrderConeT(3));
+        self.n_cones += 1;
+    }
+
+    /// `x^θ y^{1−θ} ≥ c` for a constant `c ≥ 0` (power cone with a constant third entry).
+    pub fn power_at_least(&mut self, x: &Lin, y: &Lin, c: f64, theta: f64) {
+        let neg = |l: &Lin| l.iter().map(|&(v, c)| (v, -c)).collect::<Lin>();
+        self.rows.extend([neg(x), neg(y), Vec::new()]);
+        self.b.extend([0.0, 0.0, c]);
+        self.cones.push(SupportedConeT::PowerConeT(theta));
+        self.n_cones += 1;
+    }
+
     /// `(x, y, z) ∈ K_pow(θ)`: `x^θ y^{1−θ} ≥ |z|`, `x, y ≥ 0`.
     pub fn power(&mut self, x: &Lin, y: &Lin, z: usize, theta: f64) {
         let neg = |l: &Lin| l.iter().map(|&(v, c)| (v, -c)).collect::<Lin>();

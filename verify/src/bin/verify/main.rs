@@ -5,6 +5,11 @@
 //! - `verify bench --model <name> [--json]`: ns per call of each generated function.
 //! - `verify models`: the generated models.
 
+mod certify;
+mod check;
+mod simulate;
+mod synthesize;
+
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use fxt_control::Dynamics;
 use std::process::ExitCode;
@@ -55,17 +60,17 @@ enum Command {
     /// List the generated models.
     Models,
     /// Check a gain set, compute its bounds and confirm them by a Monte Carlo sweep: a certificate.
-    Certify(fxt_verify::certify::CertifyArgs),
+    Certify(Box<certify::CertifyArgs>),
     /// Combine shard certificates from `verify certify --shard i/N`.
-    Merge(fxt_verify::certify::MergeArgs),
+    Merge(certify::MergeArgs),
     /// Simulate a scenario (TOML and/or flags); write CSV and PNG/SVG figures.
-    Simulate(Box<fxt_verify::scenario::SimulateArgs>),
+    Simulate(Box<simulate::SimulateArgs>),
+    /// Synthesize gains that meet a settling budget and an accuracy, confirmed by a certificate.
+    Synthesize(Box<synthesize::SynthArgs>),
     /// Run the paper's Cases 1–4 and compare with its reported figures.
     Reproduce(fxt_verify::reproduce::ReproduceArgs),
     /// Check a gain file: the paper's constraints, fixed-time bounds, convergence regions.
-    Check(fxt_verify::check::CheckArgs),
-    /// Synthesize gains meeting every constraint and a settling-time budget (Clarabel).
-    Synthesize(fxt_verify::synth::SynthArgs),
+    Check(Box<check::CheckArgs>),
 }
 
 #[derive(Debug)]
@@ -212,24 +217,23 @@ fn print_dynamics(v: &serde_json::Value) {
 
 fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
     let Some(command) = cli.command else {
-        fxt_verify::certify::main_job()?;
-        return Ok(());
+        return Err(err("the main job is being rebuilt"));
     };
     match command {
         Command::Certify(args) => {
-            if !fxt_verify::certify::certify_command(&args)? {
+            if !certify::certify_command(&args)? {
                 return Err(err("the certificate FAILED (see the summary above)"));
             }
         }
         Command::Merge(args) => {
-            if !fxt_verify::certify::merge_command(&args)? {
+            if !certify::merge_command(&args)? {
                 return Err(err("the merged certificate FAILED"));
             }
         }
-        Command::Simulate(args) => fxt_verify::scenario::simulate_command(&args)?,
+        Command::Simulate(args) => simulate::simulate_command(&args)?,
         Command::Reproduce(args) => fxt_verify::reproduce::reproduce_command(&args)?,
-        Command::Check(args) => fxt_verify::check::check_command(&args)?,
-        Command::Synthesize(args) => fxt_verify::synth::synthesize_command(&args)?,
+        Command::Check(args) => check::check_command(&args)?,
+        Command::Synthesize(args) => synthesize::synthesize_command(&args)?,
         Command::Models => {
             for m in fxt_generated::MODELS {
                 println!(

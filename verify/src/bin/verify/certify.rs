@@ -1,0 +1,120 @@
+//! `verify certify` and `verify merge`: arguments and output.
+
+use crate::check::{BoundArgs, ScenarioArgs};
+use fxt_verify::certify::{self, CertifyError, SweepOptions};
+use std::path::PathBuf;
+
+/// Arguments of `verify certify`.
+#[derive(Clone, Debug, clap::Args)]
+pub struct CertifyArgs {
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    #[command(flatten)]
+    pub bounds: BoundArgs,
+    /// Gain file (default: the paper's Table 2).
+    #[arg(long)]
+    pub gains: Option<PathBuf>,
+    /// Number of runs in the whole sweep.
+    #[arg(long, default_value_t = 64)]
+    pub samples: usize,
+    /// Seed of the sample generator.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Run only shard i of N (`--shard i/N`, 0-based); combine shards with `verify merge`.
+    #[arg(long)]
+    pub shard: Option<String>,
+    /// Simulated time per run (s; the scenario's `duration`).
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// RK4 step (s; the scenario's `simulation.dt`).
+    #[arg(long)]
+    pub dt: Option<f64>,
+    /// Certificate file (written atomically).
+    #[arg(long, default_value = "certificate.json")]
+    pub out: PathBuf,
+    /// Print the certificate as JSON instead of a summary.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The shipped Table 2 gain file.
+pub fn table2_gains() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("gains/paper_table2.toml")
+}
+
+fn parse_shard(s: &str) -> Result<(usize, usize), CertifyError> {
+    let bad = || CertifyError::Option(format!("--shard {s:?}: expected i/N with 0 <= i < N"));
+    let (i, n) = s.split_once('/').ok_or_else(bad)?;
+    let (i, n): (usize, usize) = (i.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
+    if n == 0 || i >= n {
+        return Err(bad());
+    }
+    Ok((i, n))
+}
+
+impl CertifyArgs {
+    /// The sweep settings.
+    pub fn sweep(&self) -> Result<SweepOptions, CertifyError> {
+        Ok(SweepOptions {
+            samples: self.samples,
+            seed: self.seed,
+            shard: self.shard.as_deref().map(parse_shard).transpose()?.unwrap_or((0, 1)),
+        })
+    }
+
+    /// The scenario flags with `--duration` and `--dt` added as overrides.
+    pub fn scenario_args(&self) -> ScenarioArgs {
+        let mut s = self.scenario.clone();
+        if let Some(d) = self.duration {
+            s.set.push(format!("duration={}", toml::Value::Float(d)));
+        }
+        if let Some(dt) = self.dt {
+            s.set.push(format!("simulation.dt={}", toml::Value::Float(dt)));
+        }
+        s
+    }
+}
+
+/// `verify certify`: `Ok(false)` when the certificate fails.
+pub fn certify_command(a: &CertifyArgs) -> Result<bool, Box<dyn std::error::Error>> {
+    let o = a.sweep()?;
+    let co = a.bounds.options()?;
+    let (sc, label) = a.scenario_args().scenario()?;
+    let gains = a.gains.clone().unwrap_or_else(table2_gains);
+    let c = certify::certify(&sc, &label, &gains, &o, &co)?;
+    certify::write_atomic(&a.out, &c)?;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&c)?);
+    } else {
+        print!("{}", certify::render(&c));
+        println!("  certificate written to {}", a.out.display());
+    }
+    Ok(c.ok)
+}
+
+/// Arguments of `verify merge`.
+#[derive(Clone, Debug, clap::Args)]
+pub struct MergeArgs {
+    /// Shard certificates written by `verify certify --shard i/N`.
+    #[arg(required = true)]
+    pub shards: Vec<PathBuf>,
+    /// Merged certificate file.
+    #[arg(long, default_value = "certificate.json")]
+    pub out: PathBuf,
+    /// Print the certificate as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `verify merge`: `Ok(false)` when the merged certificate fails.
+pub fn merge_command(a: &MergeArgs) -> Result<bool, Box<dyn std::error::Error>> {
+    let c = certify::merge(&a.shards)?;
+    certify::write_atomic(&a.out, &c)?;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&c)?);
+    } else {
+        print!("{}", certify::render(&c));
+        println!("  merged certificate written to {}", a.out.display());
+    }
+    Ok(c.ok)
+}

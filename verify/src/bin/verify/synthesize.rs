@@ -1,0 +1,149 @@
+//! `verify synthesize`: arguments and output.
+
+use crate::check::ScenarioArgs;
+use fxt_verify::synth::{self, program::GAINS, SynthOptions};
+use std::path::PathBuf;
+
+/// Arguments of `verify synthesize`.
+#[derive(clap::Args, Clone, Debug)]
+pub struct SynthArgs {
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    /// Write the gain file here (with its [constants], [premise], [requirement]); the
+    /// certificate goes next to it (`<out>.certificate.json`). Written only if it passes.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Template gain file for the gains the synthesis does not set (default: Table 2).
+    #[arg(long)]
+    pub template: Option<PathBuf>,
+    /// Effort weights, e.g. `K4=2,K_s=0.1` (default 1 each).
+    #[arg(long, value_delimiter = ',')]
+    pub weights: Vec<String>,
+    /// Lower bound on every decision gain.
+    #[arg(long, default_value_t = 1e-3)]
+    pub min_gain: f64,
+    /// Upper bound on every decision gain.
+    #[arg(long, default_value_t = 1e5)]
+    pub max_gain: f64,
+    /// Certificate runs that confirm the result.
+    #[arg(long, default_value_t = 64)]
+    pub samples: usize,
+    /// Skip the confirming certificate.
+    #[arg(long)]
+    pub no_confirm: bool,
+    /// Certificate seed.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Keep the template's exponents and the default proof constants (no grid search).
+    #[arg(long)]
+    pub no_search: bool,
+    /// Premise rounds (estimate, certificate, raise) before giving up.
+    #[arg(long, default_value_t = 6)]
+    pub rounds: usize,
+    /// Print the report as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn parse_weights(items: &[String]) -> Result<[f64; 9], String> {
+    let mut w = [1.0; 9];
+    for it in items.iter().filter(|s| !s.is_empty()) {
+        let (k, v) = it.split_once('=').ok_or_else(|| format!("--weights entry `{it}` is not KEY=VALUE"))?;
+        let keys: Vec<&str> = GAINS.iter().map(|(_, k)| *k).collect();
+        let j = keys
+            .iter()
+            .position(|key| *key == k.trim())
+            .ok_or_else(|| format!("--weights: unknown gain `{k}`; decision gains: {}", keys.join(", ")))?;
+        w[j] = v.trim().parse().map_err(|_| format!("--weights: `{v}` is not a number"))?;
+    }
+    Ok(w)
+}
+
+/// `verify synthesize`: an error when no certified gain set was found.
+pub fn synthesize_command(a: &SynthArgs) -> Result<(), Box<dyn std::error::Error>> {
+    let (sc, label) = a.scenario.scenario()?;
+    let o = SynthOptions {
+        weights: parse_weights(&a.weights)?,
+        gain_box: [a.min_gain, a.max_gain],
+        search_exponents: !a.no_search,
+        search_constants: !a.no_search,
+        rounds: a.rounds,
+        samples: if a.no_confirm { 0 } else { a.samples },
+        seed: a.seed,
+        ..SynthOptions::default()
+    };
+    let r = synth::synthesize_file(&sc, &label, a.template.as_deref(), &o, a.out.as_deref())?;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&r)?);
+    } else {
+        print!("{}", render(&r));
+    }
+    if r["ok"] == true {
+        Ok(())
+    } else {
+        Err("no gain set met the requirement with a passing certificate (see above)".into())
+    }
+}
+
+fn row(v: &serde_json::Value, prec: usize) -> String {
+    v.as_array()
+        .map(|a| a.iter().map(|x| format!("{:.prec$}", x.as_f64().unwrap_or(f64::NAN))).collect::<Vec<_>>().join(", "))
+        .unwrap_or_default()
+}
+
+fn render(r: &serde_json::Value) -> String {
+    use std::fmt::Write;
+    let mut s = String::new();
+    let q = &r["requirement"];
+    let _ = writeln!(s, "synthesize {}: budget {} s, accuracy {}", r["model"].as_str().unwrap_or(""), q["budget"], row(&q["accuracy"], 6));
+    let syn = &r["synthesis"];
+    if let Some(rounds) = syn["rounds"].as_array() {
+        for (k, rd) in rounds.iter().enumerate() {
+            let _ = writeln!(
+                s,
+                "  round {k}: premise |T'| <= [{}] ({}); effort {}",
+                row(&rd["premise"]["t_rate_max"], 3),
+                rd["source"].as_str().unwrap_or(""),
+                rd["effort"]
+            );
+            if let Some(f) = rd["certificate_failures"].as_array() {
+                for x in f.iter().take(5) {
+                    let _ = writeln!(s, "    certificate: {}", x.as_str().unwrap_or(""));
+                }
+            }
+        }
+    }
+    if let Some(g) = r["gains"].as_object() {
+        for (k, v) in g {
+            let _ = writeln!(s, "  {k:<18} {}", row(v, 6));
+        }
+        let _ = writeln!(s, "  constants: {}", r["constants"]);
+    }
+    if let Some(c) = syn["coordinates"].as_array() {
+        for c in c {
+            let _ = writeln!(
+                s,
+                "  coordinate {} ({}): settling bound {:.4} s, region {:.3e}, carrier {}, exponents {}",
+                c["index"], c["name"].as_str().unwrap_or(""), c["solved"]["settling"].as_f64().unwrap_or(f64::NAN), c["solved"]["region"].as_f64().unwrap_or(f64::NAN), c["carrier"], c["exponents"]
+            );
+        }
+    }
+    if let Some(c) = r["certificate"].as_object() {
+        let _ = writeln!(s, "  certificate: {} runs, ok {}; measured settling [{}] s, bound/measured [{}]", c["samples"], c["ok"], row(&c["measured"]["settling"], 3), row(&c["bound_to_measured"]["settling"], 2));
+    }
+    if r["ok"] != true {
+        match syn["closest_budget"].as_f64() {
+            Some(b) => {
+                let _ = writeln!(s, "  FAILED: the budget cannot be met at this accuracy with the last premise; closest budget met: {b:.4} s");
+            }
+            None => {
+                let _ = writeln!(s, "  FAILED: no round's certificate passed (failures above)");
+            }
+        }
+    }
+    for w in r["written"].as_array().into_iter().flatten() {
+        let _ = writeln!(s, "  wrote {}", w.as_str().unwrap_or(""));
+    }
+    let _ = writeln!(s, "  {:.1} s", syn["seconds"].as_f64().unwrap_or(0.0));
+    s
+}

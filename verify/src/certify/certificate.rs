@@ -1,0 +1,354 @@
+//! The certificate: a check report, the sweep's runs, and the verdict.
+
+use super::sweep::{RunResult, SweepOptions};
+use crate::bounds::{Chain, DisturbanceBounds};
+use crate::check::CheckReport;
+use crate::scenario::Requirement;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Maxima over the sweep, per coordinate.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Measured {
+    /// Last entry of `|σ|` into its region (s).
+    pub observer: Vec<f64>,
+    /// Last entry of `|s|` into its region (s).
+    pub reaching: Vec<f64>,
+    /// Last time `|e| > ε` (s).
+    pub settling: Vec<f64>,
+    /// `sup |T|`.
+    pub sup_t: Vec<f64>,
+    /// Rate of `T` at the premise time scale on the premise window.
+    pub sup_t_rate: Vec<f64>,
+    /// Jump of `T` at that scale.
+    pub t_jump: Vec<f64>,
+    /// `sup |Ṫ|` by differences of consecutive integrator samples (for comparison).
+    pub sup_t_rate_pointwise: Vec<f64>,
+    /// Mean `|e|` over the steady window.
+    pub steady_mean_abs_error: Vec<f64>,
+    /// Max `|e|` over the steady window.
+    pub steady_max_abs_error: Vec<f64>,
+    /// `max |τ|`.
+    pub max_abs_torque: Vec<f64>,
+}
+
+/// The bounds the certificate compares with, per coordinate (s): each is the time from
+/// which the phase's region holds ([`crate::bounds::chain`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PhaseBounds {
+    /// `t_w + T_v`.
+    pub observer: Vec<f64>,
+    /// `t_w + T_v + T_m`.
+    pub reaching: Vec<f64>,
+    /// The settling bound `t_w + T_v + T_m + T_e(ε)`.
+    pub settling: Vec<f64>,
+}
+
+impl PhaseBounds {
+    /// The chain's phase ends (tightest).
+    pub fn of(c: &Chain) -> Self {
+        let col = |f: &dyn Fn(&crate::bounds::ChainCoordinate) -> f64| -> Vec<f64> {
+            c.coordinates.iter().map(f).collect()
+        };
+        Self {
+            observer: col(&|x| x.window_start + x.observer_time[0]),
+            reaching: col(&|x| x.window_start + x.observer_time[0] + x.reaching_time[0]),
+            settling: col(&|x| x.settling_bound),
+        }
+    }
+}
+
+/// Whether the premise held along the runs: the rate and the jump of `T` at the premise
+/// time scale on the premise window (what the regions use; `sup|T|` is reported only).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Assumptions {
+    /// Every run stayed within the premise.
+    pub hold: bool,
+    /// The bounds assumed.
+    pub bounds: DisturbanceBounds,
+    /// Index of the run that exceeded them most (relative), if any did.
+    pub worst_run: Option<usize>,
+    /// Largest `measured / bound` over runs and coordinates (`> 1` means the premise failed).
+    pub worst_ratio: f64,
+}
+
+/// The certificate.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Certificate {
+    /// Every check passed (the list of what did not is `failures`).
+    pub ok: bool,
+    /// Why `ok` is false.
+    pub failures: Vec<String>,
+    /// Model.
+    pub model: String,
+    /// SHA-256 of the model files.
+    pub model_sha256: String,
+    /// Gain file.
+    pub gains_file: String,
+    /// SHA-256 of the gain file.
+    pub gains_sha256: String,
+    /// The scenario (file, or the model's default).
+    pub scenario: String,
+    /// The scenario as run (TOML).
+    pub scenario_toml: String,
+    /// Sweep settings.
+    pub sweep: SweepOptions,
+    /// The requirement and sample classes.
+    pub requirement: Requirement,
+    /// Every constraint holds (`verify check`).
+    pub constraints_ok: bool,
+    /// The violated constraints.
+    pub violated_constraints: Vec<String>,
+    /// The paper's bounds per phase (`as_printed`, `corrected`, `tightest`, `exact`).
+    pub bounds: serde_json::Value,
+    /// The settling bound to the accuracy target and its regions.
+    pub chain: Chain,
+    /// The bounds compared with the measurements.
+    pub phase_bounds: PhaseBounds,
+    /// Maxima over the sweep.
+    pub measured: Measured,
+    /// Bound ÷ measured, per phase and coordinate (how conservative the certificate is).
+    pub bound_to_measured: PhaseBounds,
+    /// Each phase's measured maximum within its bound, every coordinate.
+    pub within_bounds: serde_json::Value,
+    /// The premise along the runs.
+    pub assumptions: Assumptions,
+    /// Shorthand for `assumptions.hold`.
+    pub assumptions_hold: bool,
+    /// The run with the longest settling time relative to its bound (or the first failed run).
+    pub worst_run: Option<RunResult>,
+    /// Runs that stopped.
+    pub failed_runs: usize,
+    /// Every run.
+    pub runs: Vec<RunResult>,
+}
+
+fn max_over(runs: &[RunResult], f: impl Fn(&RunResult) -> Option<Vec<f64>>, n: usize) -> Vec<f64> {
+    let mut m = vec![0.0f64; n];
+    for r in runs {
+        if let Some(v) = f(r) {
+            for i in 0..n.min(v.len()) {
+                m[i] = m[i].max(v[i]);
+            }
+        }
+    }
+    m
+}
+
+fn measured(runs: &[RunResult], n: usize) -> Measured {
+    let pr = |f: fn(&crate::sim::ProbeResult) -> Option<Vec<f64>>| {
+        max_over(runs, move |r| r.probe.as_ref().and_then(f), n)
+    };
+    Measured {
+        observer: pr(|p| p.observer_time.clone()),
+        reaching: pr(|p| p.reaching_time.clone()),
+        settling: pr(|p| Some(p.settling_time.clone())),
+        sup_t: pr(|p| Some(p.sup_t.clone())),
+        sup_t_rate: pr(|p| Some(p.sup_t_rate.clone())),
+        t_jump: pr(|p| Some(p.t_jump.clone())),
+        sup_t_rate_pointwise: pr(|p| Some(p.sup_t_rate_pointwise.clone())),
+        steady_mean_abs_error: pr(|p| p.steady_mean_abs_error.clone()),
+        steady_max_abs_error: pr(|p| p.steady_max_abs_error.clone()),
+        max_abs_torque: max_over(runs, |r| r.max_abs_torque.clone(), n),
+    }
+}
+
+fn assumptions(runs: &[RunResult], bounds: &DisturbanceBounds) -> Assumptions {
+    let mut worst = (0.0f64, None);
+    for r in runs {
+        let Some(p) = &r.probe else { continue };
+        let jumps: Vec<f64> = (0..p.t_jump.len()).map(|i| bounds.jump(i)).collect();
+        for (meas, bound) in [(&p.sup_t_rate, &bounds.t_rate_max), (&p.t_jump, &jumps)] {
+            for (m, b) in meas.iter().zip(bound) {
+                let ratio = if *b > 0.0 { m / b } else if *m > 0.0 { f64::INFINITY } else { 0.0 };
+                if ratio > worst.0 {
+                    worst = (ratio, Some(r.sample.index));
+                }
+            }
+        }
+    }
+    Assumptions {
+        hold: worst.0 <= 1.0,
+        bounds: bounds.clone(),
+        worst_run: worst.1.filter(|_| worst.0 > 1.0),
+        worst_ratio: worst.0,
+    }
+}
+
+fn ratio(b: &[f64], m: &[f64]) -> Vec<f64> {
+    b.iter().zip(m).map(|(b, m)| if *m > 0.0 { b / m } else { f64::INFINITY }).collect()
+}
+
+/// The identity of what was certified.
+pub struct Identity<'a> {
+    /// Model name.
+    pub model: &'a str,
+    /// Its SHA-256.
+    pub model_sha256: String,
+    /// Gain file.
+    pub gains: &'a Path,
+    /// Its SHA-256.
+    pub gains_sha256: String,
+    /// The scenario's label.
+    pub scenario: &'a str,
+    /// The scenario as run.
+    pub scenario_toml: String,
+}
+
+/// The certificate of check report `report` and runs `runs`.
+pub fn assemble(id: Identity<'_>, o: &SweepOptions, report: &CheckReport, mut runs: Vec<RunResult>) -> Certificate {
+    runs.sort_by_key(|r| r.sample.index);
+    let n = report.dof;
+    let req = &report.requirement;
+    let m = measured(&runs, n);
+    let pb = PhaseBounds::of(&report.chain);
+    let within = |meas: &[f64], bound: &[f64]| meas.iter().zip(bound).all(|(m, b)| b.is_finite() && m <= b);
+    let within_bounds = serde_json::json!({
+        "observer": within(&m.observer, &pb.observer),
+        "reaching": within(&m.reaching, &pb.reaching),
+        "settling": within(&m.settling, &pb.settling),
+    });
+    let a = assumptions(&runs, &report.premise.bounds);
+    let failed: Vec<&RunResult> = runs.iter().filter(|r| r.error.is_some()).collect();
+    let mut failures: Vec<String> = report.failures.clone();
+    if let Some(r) = failed.first() {
+        failures.push(format!("{} run(s) stopped; first: sample {}: {}", failed.len(), r.sample.index, r.error.as_deref().unwrap_or("")));
+    }
+    if !a.hold {
+        failures.push(format!(
+            "premise failed: run {} exceeds the disturbance bounds (rate or jump of T) by a factor {:.3} (assumptions_hold = false; the bounds do not apply to it)",
+            a.worst_run.unwrap_or(0),
+            a.worst_ratio
+        ));
+    }
+    for (phase, meas, bound) in [
+        ("observer", &m.observer, &pb.observer),
+        ("reaching", &m.reaching, &pb.reaching),
+        ("settling", &m.settling, &pb.settling),
+    ] {
+        for (i, (x, b)) in meas.iter().zip(bound.iter()).enumerate() {
+            if !(x <= b) {
+                failures.push(format!("{phase} time of coordinate {i}: measured {x:.4} s exceeds the bound {b:.4} s"));
+            }
+        }
+    }
+    if let Some(b) = req.budget {
+        for (i, x) in m.settling.iter().enumerate() {
+            if *x > b {
+                failures.push(format!("coordinate {i}: |e| > {:.3e} at {x:.4} s, after the budget {b} s", req.accuracy[i]));
+            }
+        }
+    }
+    for (i, x) in m.steady_mean_abs_error.iter().enumerate() {
+        if *x > req.accuracy[i] {
+            failures.push(format!("coordinate {i}: steady mean |e| {x:.3e} exceeds the accuracy {:.3e}", req.accuracy[i]));
+        }
+    }
+    if let Some(lim) = &req.torque_limit {
+        for (i, (x, l)) in m.max_abs_torque.iter().zip(lim).enumerate() {
+            if x > l {
+                failures.push(format!("coordinate {i}: peak |tau| {x:.4e} exceeds the torque limit {l}"));
+            }
+        }
+    }
+    let worst_run = failed.first().map(|r| (*r).clone()).or_else(|| {
+        let rel = |r: &RunResult| -> f64 {
+            r.probe.as_ref().map_or(0.0, |p| {
+                p.settling_time.iter().zip(&pb.settling).map(|(t, b)| t / b).fold(0.0, f64::max)
+            })
+        };
+        runs.iter().max_by(|a, b| rel(a).total_cmp(&rel(b))).cloned()
+    });
+    Certificate {
+        ok: failures.is_empty(),
+        failures,
+        model: id.model.into(),
+        model_sha256: id.model_sha256,
+        gains_file: id.gains.display().to_string(),
+        gains_sha256: id.gains_sha256,
+        scenario: id.scenario.into(),
+        scenario_toml: id.scenario_toml,
+        sweep: o.clone(),
+        requirement: req.clone(),
+        constraints_ok: report.constraints.iter().all(|c| c.ok),
+        violated_constraints: report.constraints.iter().filter(|c| !c.ok).map(|c| format!("{} (value {})", c.name, c.value)).collect(),
+        bounds: serde_json::json!({
+            "observer": report.bounds.observer,
+            "observer_paper_system": report.bounds.observer_paper_system,
+            "reaching": report.bounds.reaching,
+            "sliding_e1": report.bounds.sliding_e1,
+            "sliding_e2": report.bounds.sliding_e2,
+            "settling": report.settling,
+        }),
+        chain: report.chain.clone(),
+        bound_to_measured: PhaseBounds {
+            observer: ratio(&pb.observer, &m.observer),
+            reaching: ratio(&pb.reaching, &m.reaching),
+            settling: ratio(&pb.settling, &m.settling),
+        },
+        phase_bounds: pb,
+        measured: m,
+        within_bounds,
+        assumptions_hold: a.hold,
+        assumptions: a,
+        failed_runs: failed.len(),
+        worst_run,
+        runs,
+    }
+}
+
+/// Human-readable summary.
+pub fn render(c: &Certificate) -> String {
+    use std::fmt::Write;
+    let mut s = String::new();
+    let _ = writeln!(s, "certificate for model {} with gains {}: {}", c.model, c.gains_file, if c.ok { "PASS" } else { "FAIL" });
+    let q = &c.requirement;
+    let _ = writeln!(
+        s,
+        "  requirement: budget {}, accuracy {}, torque limit {}",
+        q.budget.map_or("none".into(), |b| format!("{b} s")),
+        fmt(&q.accuracy, 1, true),
+        q.torque_limit.as_ref().map_or("none".into(), |t| fmt(t, 1, true))
+    );
+    let _ = writeln!(
+        s,
+        "  sweep: {} runs ({} stopped), seed {}, scenario {}",
+        c.runs.len(),
+        c.failed_runs,
+        c.sweep.seed,
+        c.scenario
+    );
+    let _ = writeln!(s, "  {:<10} {:>36} {:>36} {:>24}", "phase", "bound (s)", "measured max (s)", "bound / measured");
+    for (name, b, m, r) in [
+        ("observer", &c.phase_bounds.observer, &c.measured.observer, &c.bound_to_measured.observer),
+        ("reaching", &c.phase_bounds.reaching, &c.measured.reaching, &c.bound_to_measured.reaching),
+        ("settling", &c.phase_bounds.settling, &c.measured.settling, &c.bound_to_measured.settling),
+    ] {
+        let _ = writeln!(s, "  {name:<10} {:>36} {:>36} {:>24}", fmt(b, 3, false), fmt(m, 3, false), fmt(r, 1, false));
+    }
+    let a = &c.assumptions;
+    let _ = writeln!(
+        s,
+        "  premise on t >= T_v + T_m, rate of T <= {}, jump <= {}: {} (measured {} and {}, worst ratio {:.3})",
+        fmt(&a.bounds.t_rate_max, 3, true),
+        fmt(&a.bounds.t_jump, 3, true),
+        if a.hold { "holds" } else { "FAILS" },
+        fmt(&c.measured.sup_t_rate, 3, true),
+        fmt(&c.measured.t_jump, 3, true),
+        a.worst_ratio
+    );
+    let _ = writeln!(s, "  steady mean |e|: {}", fmt(&c.measured.steady_mean_abs_error, 2, true));
+    let _ = writeln!(s, "  peak |tau|: {}", fmt(&c.measured.max_abs_torque, 3, true));
+    for f in &c.failures {
+        let _ = writeln!(s, "  FAIL: {f}");
+    }
+    s
+}
+
+fn fmt(v: &[f64], prec: usize, sci: bool) -> String {
+    let parts: Vec<String> = v
+        .iter()
+        .map(|x| if sci { format!("{x:.prec$e}") } else { format!("{x:.prec$}") })
+        .collect();
+    parts.join(", ")
+}

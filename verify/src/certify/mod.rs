@@ -1,0 +1,272 @@
+//! `verify certify`: a gain set checked against every condition and its requirement
+//! ([`crate::check`]), then confirmed by a sweep of closed-loop runs of the scenario
+//! under sampled perturbations ([`sweep`]), ending in a certificate (JSON, written
+//! atomically; [`certificate`]).
+//!
+//! A certificate is a scenario plus sampled perturbations, run through the same code as
+//! `verify simulate` ([`crate::scenario::Experiment`]): initial states from the
+//! requirement's initial set, the disturbance's amplitude and frequency factors and the
+//! nominal factor from their ranges. Each run's probe measures the times the bounds are
+//! about — the last entry of `|σ|` into the observer region, of `|s|` into the reaching
+//! region, the last time `|e| > ε` — and the premise along the run (`sup|T|`, and
+//! `sup|Ṫ|` on the window `t ≥ T_v + T_m`). The certificate passes when every constraint
+//! and the requirement hold, no run stopped, the premise held on every run
+//! (`assumptions_hold`), every measured time is within its bound, the steady mean `|e|` is
+//! within the accuracy, and the torque within its limit.
+//!
+//! Sample `k` comes from its own generator seeded by `(seed, k)`, so a sweep splits into
+//! shards (`--shard i/N`, samples `k ≡ i mod N`) that [`merge`] recombines into the same
+//! certificate as one run.
+
+pub mod certificate;
+pub mod sweep;
+
+pub use certificate::{assemble, render, Certificate, Identity};
+pub use sweep::{probe_config, run_sample, sample, RunResult, Sample, SweepOptions};
+
+use crate::check::{self, CheckError, CheckOptions};
+use crate::gains_file;
+use crate::scenario::{absolute, Experiment, LawKind, ObserverKind, Scenario};
+use fxt_control::GeneratedModel;
+use rayon::prelude::*;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+/// Why certification could not run (a failing certificate is not an error).
+#[derive(Debug, thiserror::Error)]
+pub enum CertifyError {
+    /// The check could not run.
+    #[error(transparent)]
+    Check(#[from] CheckError),
+    /// A bad option.
+    #[error("{0}")]
+    Option(String),
+    /// A file could not be read or written.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A shard file is not a certificate of the same sweep.
+    #[error("{path}: not a certificate shard of this sweep: {message}")]
+    Shard {
+        /// The file.
+        path: String,
+        /// Why.
+        message: String,
+    },
+}
+
+impl From<crate::scenario::ScenarioError> for CertifyError {
+    fn from(e: crate::scenario::ScenarioError) -> Self {
+        Self::Check(e.into())
+    }
+}
+
+/// SHA-256 (hex) of a file's bytes.
+pub fn sha256_file(path: &Path) -> Result<String, CertifyError> {
+    use sha2::{Digest, Sha256};
+    let bytes = std::fs::read(path).map_err(|source| CertifyError::Io {
+        path: path.display().to_string(),
+        source,
+    })?;
+    Ok(Sha256::digest(&bytes).iter().map(|b| format!("{b:02x}")).collect())
+}
+
+fn validate(o: &SweepOptions) -> Result<(), CertifyError> {
+    if o.samples == 0 {
+        return Err(CertifyError::Option("--samples must be at least 1".into()));
+    }
+    if o.shard.1 == 0 || o.shard.0 >= o.shard.1 {
+        return Err(CertifyError::Option(format!("--shard {}/{}: need 0 <= i < N", o.shard.0, o.shard.1)));
+    }
+    Ok(())
+}
+
+/// The scenario of a certificate for gain file `gains`: the gain file is the scenario's
+/// `gains.file`, and the controller the paper's FASMDOB-NFTSMC that the bounds are about.
+fn certificate_scenario(sc: &Scenario, label: &str, gains: &Path) -> Result<Scenario, CertifyError> {
+    let bad = |field: &str, value: String, message: &str| {
+        CertifyError::from(crate::scenario::ScenarioError::Invalid {
+            file: label.into(),
+            field: field.into(),
+            value,
+            message: message.into(),
+        })
+    };
+    let c = &sc.controller;
+    if c.law != LawKind::Nftsmc || c.observer != ObserverKind::Fasmdob {
+        return Err(bad(
+            "controller",
+            format!("{:?} + {:?}", c.law, c.observer),
+            "certificates are about the paper's FASMDOB-NFTSMC (law = \"nftsmc\", observer = \"fasmdob\")",
+        ));
+    }
+    let g = &sc.gains;
+    if !(g.observer.is_empty() && g.surface.is_empty() && g.reaching.is_empty()) {
+        return Err(bad("gains", "[gains.*] overrides".into(), "a certificate is about one gain file: put every gain in it"));
+    }
+    let mut sc = sc.clone();
+    sc.gains.file = Some(absolute(gains));
+    Ok(sc)
+}
+
+/// Checks `gains` on scenario `sc` (`label`) for model `G` and runs this shard's samples
+/// (in parallel; a progress bar on a terminal).
+pub fn certify_model<G: GeneratedModel<N>, const N: usize>(
+    sc: &Scenario,
+    label: &str,
+    gains: &Path,
+    o: &SweepOptions,
+    co: &CheckOptions,
+) -> Result<Certificate, CertifyError> {
+    validate(o)?;
+    let sc = certificate_scenario(sc, label, gains)?;
+    let f = gains_file::load_file::<N>(gains, G::NAME).map_err(CheckError::from)?;
+    let mut sc = sc;
+    check::merge_requirement(&mut sc, &f);
+    let x = Experiment::<N>::new::<G>(&sc, label)?;
+    let report = check::check_experiment::<G, N>(&x, &gains.display().to_string(), &f, co)?;
+    let steady_from = x.requirement.budget.unwrap_or_else(|| report.chain.settling_bounds().into_iter().fold(0.0, f64::max));
+    let probe = probe_config(&x.requirement, &report.chain, steady_from, sc.duration);
+    let indices: Vec<usize> = (0..o.samples).filter(|k| k % o.shard.1 == o.shard.0).collect();
+    let bar = progress_bar(indices.len(), G::NAME);
+    let runs: Vec<RunResult> = indices
+        .par_iter()
+        .map(|&k| {
+            let r = run_sample::<G, N>(&x, &sample(&x, o.seed, k), &probe);
+            bar.inc(1);
+            r
+        })
+        .collect();
+    bar.finish_and_clear();
+    let id = Identity {
+        model: G::NAME,
+        model_sha256: G::SOURCE_SHA256.into(),
+        gains,
+        gains_sha256: sha256_file(gains)?,
+        scenario: label,
+        scenario_toml: sc.to_toml(),
+    };
+    Ok(assemble(id, o, &report, runs))
+}
+
+fn progress_bar(n: usize, model: &str) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(n as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{prefix} [{bar:40}] {pos}/{len} runs, {elapsed} elapsed, eta {eta}",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar.set_prefix(format!("certify {model}"));
+    bar
+}
+
+/// [`certify_model`] for the generated model `sc.model`.
+pub fn certify(
+    sc: &Scenario,
+    label: &str,
+    gains: &Path,
+    o: &SweepOptions,
+    co: &CheckOptions,
+) -> Result<Certificate, CertifyError> {
+    fxt_generated::with_model!(sc.model.as_str(), m => certify_model::<m::Generated, { m::DOF }>(sc, label, gains, o, co))
+        .ok_or_else(|| CheckError::UnknownModel(sc.model.clone(), check::model_names()))?
+}
+
+/// Writes `value` as pretty JSON to `path` atomically (temporary file, then rename).
+pub fn write_atomic(path: &Path, value: &impl Serialize) -> Result<(), CertifyError> {
+    let io = |source| CertifyError::Io {
+        path: path.display().to_string(),
+        source,
+    };
+    let text = serde_json::to_string_pretty(value).expect("serialisable");
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir).map_err(io)?;
+    let tmp = dir.join(format!(
+        ".{}.tmp{}",
+        path.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default(),
+        std::process::id()
+    ));
+    std::fs::write(&tmp, text + "\n").map_err(io)?;
+    std::fs::rename(&tmp, path).map_err(io)
+}
+
+/// Recombines shard certificates (same model, gains, scenario and sweep apart from the
+/// shard) into the certificate of the whole sweep; the check is re-run from the
+/// scenario stored in the shards.
+pub fn merge(paths: &[PathBuf]) -> Result<Certificate, CertifyError> {
+    let mut shards = Vec::new();
+    for p in paths {
+        let text = std::fs::read_to_string(p).map_err(|source| CertifyError::Io {
+            path: p.display().to_string(),
+            source,
+        })?;
+        let c: Certificate = serde_json::from_str(&text).map_err(|e| CertifyError::Shard {
+            path: p.display().to_string(),
+            message: e.to_string(),
+        })?;
+        shards.push((p, c));
+    }
+    let Some((_, first)) = shards.first() else {
+        return Err(CertifyError::Option("merge needs at least one shard".into()));
+    };
+    let whole = |c: &Certificate| SweepOptions { shard: (0, 1), ..c.sweep.clone() };
+    let sweep = whole(first);
+    for (p, c) in &shards {
+        if c.model_sha256 != first.model_sha256
+            || c.gains_sha256 != first.gains_sha256
+            || c.scenario_toml != first.scenario_toml
+            || whole(c) != sweep
+        {
+            return Err(CertifyError::Shard {
+                path: p.display().to_string(),
+                message: "model, gains, scenario or sweep settings differ from the first shard".into(),
+            });
+        }
+    }
+    let mut seen = std::collections::BTreeSet::new();
+    let mut runs = Vec::new();
+    for (_, c) in &shards {
+        for r in &c.runs {
+            if seen.insert(r.sample.index) {
+                runs.push(r.clone());
+            }
+        }
+    }
+    if runs.len() != sweep.samples {
+        return Err(CertifyError::Option(format!(
+            "the shards hold {} of the sweep's {} samples",
+            runs.len(),
+            sweep.samples
+        )));
+    }
+    let gains = Path::new(&first.gains_file);
+    let gains_sha256 = sha256_file(gains)?;
+    if gains_sha256 != first.gains_sha256 {
+        return Err(CertifyError::Shard {
+            path: first.gains_file.clone(),
+            message: "the gain file changed since the shards were computed".into(),
+        });
+    }
+    let sc = Scenario::from_toml_str(&first.scenario_toml, &first.scenario)?;
+    let merged = fxt_generated::with_model!(sc.model.as_str(), m => {
+        let f = gains_file::load_file::<{ m::DOF }>(gains, &sc.model).map_err(CheckError::from)?;
+        let x = Experiment::<{ m::DOF }>::new::<m::Generated>(&sc, &first.scenario)?;
+        let report = check::check_experiment::<m::Generated, { m::DOF }>(&x, &first.gains_file, &f, &CheckOptions::default())?;
+        let id = Identity {
+            model: &first.model,
+            model_sha256: first.model_sha256.clone(),
+            gains,
+            gains_sha256,
+            scenario: &first.scenario,
+            scenario_toml: first.scenario_toml.clone(),
+        };
+        Ok::<_, CertifyError>(assemble(id, &sweep, &report, runs))
+    });
+    merged.ok_or_else(|| CheckError::UnknownModel(sc.model.clone(), check::model_names()))?
+}

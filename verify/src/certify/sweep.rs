@@ -1,0 +1,159 @@
+//! The sampled perturbations of a certificate and one run of each.
+
+use crate::bounds::Chain;
+use crate::rng::Rng;
+use crate::scenario::{Experiment, Perturbation, Requirement, RunOptions};
+use crate::sim::{InitialState, ProbeConfig, ProbeResult};
+use fxt_control::GeneratedModel;
+use serde::{Deserialize, Serialize};
+
+/// Sweep settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SweepOptions {
+    /// Number of samples in the whole sweep.
+    pub samples: usize,
+    /// Seed of the sample generator.
+    pub seed: u64,
+    /// Shard `(i, n)`: this process runs samples `k ≡ i (mod n)`.
+    pub shard: (usize, usize),
+}
+
+impl Default for SweepOptions {
+    fn default() -> Self {
+        Self {
+            samples: 64,
+            seed: 1,
+            shard: (0, 1),
+        }
+    }
+}
+
+/// One sampled perturbation of the scenario.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Sample {
+    /// Index in the sweep.
+    pub index: usize,
+    /// Initial tracking error `e(0)`.
+    pub e0: Vec<f64>,
+    /// Initial velocity `q̇(0)`.
+    pub qd0: Vec<f64>,
+    /// Disturbance amplitude factor.
+    pub disturbance_amplitude: f64,
+    /// Disturbance frequency factor.
+    pub disturbance_frequency: f64,
+    /// Nominal factor `f` (`H₀ = fH`).
+    pub nominal_factor: f64,
+}
+
+/// Sample `k` of the sweep over the classes of `req`: sample 0 is the scenario itself;
+/// samples 1 and 2 are opposite corners of the initial set (alternating low/high ends,
+/// the velocity box's corners); the rest are uniform over every class (each from its own
+/// generator seeded by `(seed, k)`, so shards and threads do not change them).
+pub fn sample<const N: usize>(
+    x: &Experiment<N>,
+    seed: u64,
+    k: usize,
+) -> Sample {
+    let req: &Requirement = &x.requirement;
+    let r0 = x.reference.reference(0.0);
+    let nominal = x.scenario.uncertainty.nominal_factor;
+    let corner = |flip: bool| Sample {
+        index: k,
+        e0: (0..N)
+            .map(|i| req.initial_error[i][usize::from((i % 2 == 0) != flip)])
+            .collect(),
+        qd0: (0..N)
+            .map(|i| if (i % 2 == 0) != flip { 1.0 } else { -1.0 } * req.initial_velocity[i])
+            .collect(),
+        disturbance_amplitude: req.disturbance_amplitude[1],
+        disturbance_frequency: req.disturbance_frequency[1],
+        nominal_factor: req.nominal_factor[0],
+    };
+    match k {
+        0 => Sample {
+            index: 0,
+            e0: (0..N).map(|i| x.initial.q[i] - r0.q[i]).collect(),
+            qd0: x.initial.qd.to_vec(),
+            disturbance_amplitude: 1.0,
+            disturbance_frequency: 1.0,
+            nominal_factor: nominal,
+        },
+        1 => corner(false),
+        2 => corner(true),
+        _ => {
+            let mut r = Rng::new(seed, k);
+            let mut u = |b: [f64; 2]| r.uniform(b[0], b[1]);
+            Sample {
+                index: k,
+                e0: (0..N).map(|i| u(req.initial_error[i])).collect(),
+                qd0: (0..N)
+                    .map(|i| u([-req.initial_velocity[i], req.initial_velocity[i]]))
+                    .collect(),
+                disturbance_amplitude: u(req.disturbance_amplitude),
+                disturbance_frequency: u(req.disturbance_frequency),
+                nominal_factor: u(req.nominal_factor),
+            }
+        }
+    }
+}
+
+/// What one run measured.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunResult {
+    /// The sample.
+    pub sample: Sample,
+    /// The probe's measurements (`None` when the run stopped: see `error`).
+    pub probe: Option<ProbeResult>,
+    /// `max |τᵢ|` over the run.
+    pub max_abs_torque: Option<Vec<f64>>,
+    /// Why the run stopped (divergence, NaN, singular inertia).
+    pub error: Option<String>,
+}
+
+/// The probe of a certificate: accuracy, the chain's regions and premise windows, and
+/// the steady window `[steady_from, duration)`.
+pub fn probe_config(req: &Requirement, chain: &Chain, steady_from: f64, duration: f64) -> ProbeConfig {
+    ProbeConfig {
+        accuracy: req.accuracy.clone(),
+        sigma_region: chain.coordinates.iter().map(|c| c.observer_region).collect(),
+        s_region: chain.coordinates.iter().map(|c| c.reaching_region).collect(),
+        window_start: chain.coordinates.iter().map(|c| c.window_start).collect(),
+        steady_window: (steady_from.min(duration), duration),
+    }
+}
+
+/// Runs sample `s` of experiment `x` on model `G` with probe `probe`.
+pub fn run_sample<G: GeneratedModel<N>, const N: usize>(
+    x: &Experiment<N>,
+    s: &Sample,
+    probe: &ProbeConfig,
+) -> RunResult {
+    let r0 = x.reference.reference(0.0);
+    let p = Perturbation {
+        initial: Some(InitialState {
+            q: core::array::from_fn(|i| r0.q[i] + s.e0[i]),
+            qd: core::array::from_fn(|i| s.qd0[i]),
+        }),
+        disturbance_scale: s.disturbance_amplitude,
+        disturbance_speed: s.disturbance_frequency,
+        nominal_factor: Some(s.nominal_factor),
+    };
+    let o = RunOptions {
+        record: false,
+        probe: Some(probe.clone()),
+    };
+    match x.run::<G>(&p, &o) {
+        Ok(run) => RunResult {
+            sample: s.clone(),
+            probe: run.metrics.probe,
+            max_abs_torque: Some(run.metrics.max_abs_torque),
+            error: None,
+        },
+        Err(e) => RunResult {
+            sample: s.clone(),
+            probe: None,
+            max_abs_torque: None,
+            error: Some(e.to_string()),
+        },
+    }
+}
