@@ -1,9 +1,8 @@
 //! Generates the SPART test models with `fxt_codegen::Builder`, exactly as a user crate
 //! would from its own build.rs.
 //!
-//! The URDFs are SPART's (LGPL-3.0 data) and are *not* copied into this repository: they
-//! are read from `../shared/models/spart/` beside the checkout (or `$FXT_SPART_DIR`).
-//! The manifests are written into `OUT_DIR`, pointing at them.
+//! The URDFs are SPART's, kept unmodified in `models/spart/` (LGPL-3.0 data files; see
+//! `models/spart/README.md`). The manifests are written into `OUT_DIR`, pointing at them.
 use std::path::PathBuf;
 
 /// (model name, URDF file, manifest body after the `urdf` key)
@@ -67,23 +66,7 @@ const MODELS: &[(&str, &str, &str)] = &[
 ];
 
 fn main() {
-    println!("cargo:rerun-if-env-changed=FXT_SPART_DIR");
-    let spart = std::env::var_os("FXT_SPART_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/models/spart")
-        });
-    let spart = match spart.canonicalize() {
-        Ok(p) => p,
-        Err(e) => {
-            eprintln!(
-                "error: the SPART test models are needed at {} ({e}); set FXT_SPART_DIR to their folder",
-                spart.display()
-            );
-            std::process::exit(1);
-        }
-    };
-    println!("cargo:rustc-env=FXT_SPART_DIR_RESOLVED={}", spart.display());
+    let spart = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/spart");
     println!(
         "cargo:rustc-env=OUT_DIR_FOR_TESTS={}",
         std::env::var("OUT_DIR").expect("OUT_DIR")

@@ -4,7 +4,7 @@
 //!
 //! ```sh
 //! cargo run --release -p fxt-codegen --example scale            # markdown table
-//! FXT_SPART_DIR=… cargo run --release -p fxt-codegen --example scale -- --json
+//! cargo run --release -p fxt-codegen --example scale -- --json    # the same as JSON
 //! ```
 //!
 //! Each model is emitted into a scratch crate under `target/scale/` that depends on
@@ -59,9 +59,7 @@ fn main() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
     let work = root.join("target/scale");
     std::fs::create_dir_all(&work).expect("create target/scale");
-    let spart = std::env::var_os("FXT_SPART_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| root.join("../shared/models/spart"));
+    let spart = root.join("tests/models/spart");
 
     let mut manifests: Vec<(String, PathBuf)> = Vec::new();
     for n in [2usize, 4, 8, 12, 20] {
@@ -86,11 +84,8 @@ fn main() {
     ] {
         let urdf = spart.join(file);
         if !urdf.is_file() {
-            eprintln!(
-                "skipping {label}: {} not found (set FXT_SPART_DIR)",
-                urdf.display()
-            );
-            continue;
+            eprintln!("error: {label}: {} not found", urdf.display());
+            std::process::exit(1);
         }
         let stem = file.trim_end_matches(".urdf").replace('-', "_");
         let m = work.join(format!("{stem}.toml"));

@@ -63,7 +63,7 @@ fn benches(c: &mut Criterion) {
         &paper,
     );
     let iiwa = ReferenceModel::from_urdf_file(
-        PathBuf::from(env!("FXT_SPART_DIR_RESOLVED")).join("kuka_iiwa.urdf"),
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/spart/kuka_iiwa.urdf"),
         BaseKind::Fixed { gravity: None },
     )
     .expect("iiwa");
@@ -79,7 +79,8 @@ fn benches(c: &mut Criterion) {
 fn bench_free_floating(c: &mut Criterion) {
     use fxt_verify::reference::FastFreeFloating;
     let r = ReferenceModel::from_urdf_file(
-        PathBuf::from(env!("FXT_SPART_DIR_RESOLVED")).join("floating_7dof_manipulator.urdf"),
+        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("models/spart/floating_7dof_manipulator.urdf"),
         BaseKind::FreeFloating {
             attitude: Attitude::Free,
         },

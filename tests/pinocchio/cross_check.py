@@ -11,7 +11,8 @@ CRBA and RNEA, H* = H_jj − H_jb H_bb⁻¹ H_bj and b* = c_j − H_jb H_bb⁻¹
 with FXT's H and C q̇ (which FXT derives rooted at the arm's middle link). Exits non-zero
 on a mismatch above 1e-9 relative.
 
-Usage: python3 tests/pinocchio/cross_check.py <path to codegen binary> <spart dir>
+Usage: python3 tests/pinocchio/cross_check.py <path to codegen binary>
+(the SPART models are read from tests/models/spart/ of the repository)
 """
 import json
 import os
@@ -22,8 +23,9 @@ import tempfile
 import numpy as np
 import pinocchio as pin
 
-codegen, spart = os.path.abspath(sys.argv[1]), os.path.abspath(sys.argv[2])
+codegen = os.path.abspath(sys.argv[1])
 root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+spart = os.path.join(root, "tests", "models", "spart")
 rng = np.random.default_rng(7)
 worst = 0.0
 

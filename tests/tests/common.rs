@@ -7,9 +7,11 @@ use fxt_verify::reference::{Attitude, BaseKind, ReferenceModel};
 use nalgebra::DMatrix;
 use std::path::PathBuf;
 
-/// Path of a SPART URDF (resolved by build.rs).
+/// Path of a SPART URDF in `tests/models/spart/`.
 pub fn spart(file: &str) -> PathBuf {
-    PathBuf::from(env!("FXT_SPART_DIR_RESOLVED")).join(file)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("models/spart")
+        .join(file)
 }
 
 /// Path of a file in the repository's model/ folder.

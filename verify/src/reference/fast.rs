@@ -364,12 +364,8 @@ mod tests {
 
     #[test]
     fn fast_numeric_matches_the_reference() {
-        let dir = std::env::var_os("FXT_SPART_DIR")
-            .map(std::path::PathBuf::from)
-            .unwrap_or_else(|| {
-                std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-                    .join("../../shared/models/spart")
-            });
+        let dir =
+            std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/models/spart");
         for file in ["floating_7dof_manipulator.urdf", "SC_3DoF.urdf"] {
             let r = ReferenceModel::from_urdf_file(
                 dir.join(file),

@@ -1,7 +1,7 @@
 //! Unit tests of the reference dynamics.
 //!
-//! The SPART test URDFs are read by path from `shared/models/spart/` (beside the
-//! repository); they are never copied. A missing file fails the test.
+//! The SPART test URDFs are read by path from `tests/models/spart/` of the repository.
+//! A missing file fails the test.
 
 use std::path::PathBuf;
 
@@ -16,20 +16,12 @@ use super::*;
 
 const G: [f64; 3] = [0.0, 0.0, -9.81];
 
-/// Path of a SPART test model (`$FXT_SPART_DIR`, else `../shared/models/spart` beside
-/// the checkout). A missing model fails the test: these checks must not silently pass.
+/// Path of a SPART test model in `tests/models/spart/`. A missing model fails the test:
+/// these checks must not silently pass.
 fn spart(name: &str) -> Option<PathBuf> {
-    let dir = std::env::var_os("FXT_SPART_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/models/spart")
-        });
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/models/spart");
     let p = dir.join(name);
-    assert!(
-        p.is_file(),
-        "test model {} not found; set FXT_SPART_DIR",
-        p.display()
-    );
+    assert!(p.is_file(), "test model {} not found", p.display());
     Some(p)
 }
 
