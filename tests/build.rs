@@ -2,7 +2,9 @@
 //! would from its own build.rs.
 //!
 //! The URDFs are SPART's, kept unmodified in `models/spart/` (LGPL-3.0 data files; see
-//! `models/spart/README.md`). The manifests are written into `OUT_DIR`, pointing at them.
+//! `models/spart/README.md`). The manifests are written into `OUT_DIR`, pointing at them;
+//! for `ManiSat_2Arm_2_2.urdf`, whose tensors no body can have, at a completed copy (see
+//! [`flat_bodies`]).
 use std::path::PathBuf;
 
 /// (model name, URDF file, manifest body after the `urdf` key)
@@ -75,9 +77,22 @@ fn main() {
     let manifests = out.join("manifests");
     std::fs::create_dir_all(&manifests).expect("create manifests dir");
     let mut builder = fxt_codegen::Builder::new().aggregate("models.rs");
+    let manisat = manifests.join(MANISAT_FLAT);
+    let text = std::fs::read_to_string(spart.join(MANISAT)).expect("read ManiSat");
+    match flat_bodies(&text) {
+        Ok(flat) => std::fs::write(&manisat, flat).expect("write ManiSat variant"),
+        Err(e) => {
+            eprintln!("error: {MANISAT}: {e}");
+            std::process::exit(1);
+        }
+    }
     for (name, urdf, rest) in MODELS {
         let path = manifests.join(format!("{name}.toml"));
-        let urdf_path = spart.join(urdf);
+        let urdf_path = if *urdf == MANISAT {
+            manisat.clone()
+        } else {
+            spart.join(urdf)
+        };
         let text = format!("urdf = {:?}\n{rest}", urdf_path.display().to_string());
         std::fs::write(&path, text).expect("write manifest");
         builder = builder.model(&path);
@@ -92,6 +107,46 @@ fn main() {
         eprintln!("error: {e}");
         std::process::exit(1);
     }
+}
+
+/// SPART's planar dual-arm tree. It gives every link only `izz` (`ixx = iyy = 0`): all its
+/// planar dynamics need, but no body has that tensor (0 + 0 < izz breaks the triangle
+/// inequality), so fxt-codegen rejects the file as shipped (`codegen/tests/bad_input.rs`).
+const MANISAT: &str = "ManiSat_2Arm_2_2.urdf";
+/// The variant the tests use, written into `OUT_DIR/manifests/` (see [`flat_bodies`]).
+const MANISAT_FLAT: &str = "ManiSat_2Arm_2_2.flat.urdf";
+
+/// Every `<inertia>` with `ixx = iyy = 0` made that of a flat body in the x–y plane,
+/// `ixx = iyy = izz / 2` (perpendicular-axis theorem). The planar dynamics see only the
+/// mass and `izz`, so they are unchanged. Fails if the file holds no such element.
+fn flat_bodies(text: &str) -> Result<String, String> {
+    let mut changed = 0;
+    let mut out = String::with_capacity(text.len());
+    for line in text.split_inclusive('\n') {
+        let flat =
+            line.contains("<inertia ") && line.contains("ixx=\"0\"") && line.contains("iyy=\"0\"");
+        if !flat {
+            out.push_str(line);
+            continue;
+        }
+        let izz = line
+            .split("izz=\"")
+            .nth(1)
+            .and_then(|rest| rest.split('"').next())
+            .and_then(|v| v.parse::<f64>().ok())
+            .ok_or_else(|| format!("no readable izz in {:?}", line.trim()))?;
+        let half = format!("{}", izz / 2.0);
+        out.push_str(
+            &line
+                .replace("ixx=\"0\"", &format!("ixx=\"{half}\""))
+                .replace("iyy=\"0\"", &format!("iyy=\"{half}\"")),
+        );
+        changed += 1;
+    }
+    if changed == 0 {
+        return Err("no <inertia> with ixx = iyy = 0 to complete".into());
+    }
+    Ok(out)
 }
 
 /// Link and joint names that would break out of a string or identifier if pasted.

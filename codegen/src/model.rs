@@ -760,9 +760,10 @@ pub fn from_urdf_str_with(
                 ));
             }
             None
-        } else if !moves[l] {
-            None // rigidly attached to a fixed base: irrelevant to the dynamics
         } else {
+            // Every <inertial> written is checked, also where it does not enter the
+            // dynamics (a link rigidly attached to a fixed base): the file must describe
+            // physical bodies whatever the model reduces to.
             let i = &link.inertial;
             check_finite(
                 path,
@@ -786,46 +787,64 @@ pub fn from_urdf_str_with(
             let comps = [t.ixx, t.ixy, t.ixz, t.iyy, t.iyz, t.izz];
             check_finite(path, &format!("{el} <inertial>"), "<inertia>", &comps)?;
             let m = i.mass.value;
-            let must_be_positive = !attached_by_fixed;
+            // Links attached by a fixed joint (and those of a fixed base) may be massless
+            // frames; a link with its own movable joint, and a free-floating base, may not.
+            let must_be_positive = moves[l] && !attached_by_fixed;
             if m < 0.0 || (must_be_positive && m <= 0.0) {
                 return Err(err(
                     format!("{el} <inertial>/<mass>"),
-                    format!("value {m} must be > 0"),
+                    format!(
+                        "value {m} must be {}",
+                        if must_be_positive {
+                            "> 0"
+                        } else {
+                            "≥ 0 (0 for a massless frame)"
+                        }
+                    ),
                 ));
             }
-            let ln = sanitize(lname);
-            let mass = table.add(
-                format!("{ln}_mass"),
-                format!("link \"{lname}\" mass (kg)"),
-                m,
-            );
-            let com = [0, 1, 2].map(|k| {
-                table.add(
-                    format!("{ln}_com_{}", ["x", "y", "z"][k]),
-                    format!(
-                        "link \"{lname}\" centre of mass {} in the link frame (m)",
-                        ["x", "y", "z"][k]
+            check_inertia_tensor(path, lname, m, &comps)?;
+            if !moves[l] {
+                // Rigidly attached to a fixed base: irrelevant to the dynamics.
+                None
+            } else {
+                let ln = sanitize(lname);
+                let mass = table.add(
+                    format!("{ln}_mass"),
+                    format!("link \"{lname}\" mass (kg)"),
+                    m,
+                );
+                let com = [0, 1, 2].map(|k| {
+                    table.add(
+                        format!("{ln}_com_{}", ["x", "y", "z"][k]),
+                        format!(
+                            "link \"{lname}\" centre of mass {} in the link frame (m)",
+                            ["x", "y", "z"][k]
+                        ),
+                        i.origin.xyz.0[k],
+                    )
+                });
+                let names = ["ixx", "ixy", "ixz", "iyy", "iyz", "izz"];
+                let inertia = [0, 1, 2, 3, 4, 5].map(|k| {
+                    table.add(
+                        format!("{ln}_{}", names[k]),
+                        format!(
+                            "link \"{lname}\" inertia {} about the centre of mass (kg·m²)",
+                            names[k]
+                        ),
+                        comps[k],
+                    )
+                });
+                Some(Inertial {
+                    mass,
+                    com,
+                    com_rotation: rotation(
+                        format!("{el} <inertial> <origin rpy>"),
+                        &i.origin.rpy.0,
                     ),
-                    i.origin.xyz.0[k],
-                )
-            });
-            let names = ["ixx", "ixy", "ixz", "iyy", "iyz", "izz"];
-            let inertia = [0, 1, 2, 3, 4, 5].map(|k| {
-                table.add(
-                    format!("{ln}_{}", names[k]),
-                    format!(
-                        "link \"{lname}\" inertia {} about the centre of mass (kg·m²)",
-                        names[k]
-                    ),
-                    comps[k],
-                )
-            });
-            Some(Inertial {
-                mass,
-                com,
-                com_rotation: rotation(format!("{el} <inertial> <origin rpy>"), &i.origin.rpy.0),
-                inertia,
-            })
+                    inertia,
+                })
+            }
         };
         bodies[body].parts.push(Part {
             link: lname.clone(),
@@ -853,7 +872,7 @@ pub fn from_urdf_str_with(
         source_sha256: sha256_hex(&[text.as_bytes()]),
     };
     model.planar = detect_plane(&model);
-    validate_inertias(&model, path)?;
+    check_body_masses(&model, path)?;
     if model.joint_count() == 0 {
         return Err(err(
             "robot".into(),
@@ -930,79 +949,53 @@ fn detect_plane(model: &Model) -> Option<Plane> {
     Some(Plane { normal: n, u, w })
 }
 
-/// Physical consistency of every inertial that enters the dynamics.
-///
-/// Decision: a planar model's dynamics only see each link's mass and its moment of
-/// inertia about the plane normal, so for planar models only those are checked
-/// (mass > 0, I_nn ≥ 0). SPART's planar test models rely on this: ManiSat gives only
-/// `izz`. Spatial models need the full tensor to be positive definite and to satisfy the
-/// triangle inequalities of its principal moments. Links attached by fixed joints may be
-/// massless frames (mass 0, positive semi-definite inertia).
-fn validate_inertias(model: &Model, path: &Path) -> Result<()> {
-    let mut rot_body = vec![linalg::IDENTITY; model.bodies.len()];
-    for (k, b) in model.bodies.iter().enumerate().skip(1) {
-        let j = b.joint.as_ref().expect("joint");
-        rot_body[k] = linalg::mat_mul(&rot_body[b.parent.expect("parent")], &j.rotation);
+/// Physical consistency of one link's inertia tensor (about its centre of mass, in its
+/// inertia frame), whatever the model reduces to: symmetric positive definite, and its
+/// principal moments satisfy the triangle inequality `I₁ + I₂ ≥ I₃` (as MuJoCo's compiler
+/// demands too). A planar model's dynamics see only the moment about the plane
+/// normal, but a tensor no body can have is an error in the file all the same. A
+/// massless frame (`mass = 0`, allowed on links attached by fixed joints) may have a
+/// positive semi-definite tensor.
+fn check_inertia_tensor(path: &Path, link: &str, mass: f64, c: &[f64; 6]) -> Result<()> {
+    let local = [[c[0], c[1], c[2]], [c[1], c[3], c[4]], [c[2], c[4], c[5]]];
+    let err = |message: String| Error::Model {
+        path: path.to_path_buf(),
+        element: format!("link \"{link}\" <inertial>/<inertia>"),
+        message,
+    };
+    let desc = format!(
+        "ixx={} ixy={} ixz={} iyy={} iyz={} izz={}",
+        c[0], c[1], c[2], c[3], c[4], c[5]
+    );
+    let strict = mass > 0.0;
+    let e = linalg::symmetric_eigenvalues(&local);
+    let tol = 1e-12 * e[2].abs().max(1e-300);
+    if (strict && e[0] <= tol) || e[0] < -tol {
+        return Err(err(format!(
+            "{desc} is not positive {}definite (principal moments {:?})",
+            if strict { "" } else { "semi-" },
+            e
+        )));
     }
+    if e[0] + e[1] < e[2] - tol {
+        return Err(err(format!(
+            "{desc} breaks the triangle inequality: principal moments {} + {} < {}",
+            e[0], e[1], e[2]
+        )));
+    }
+    Ok(())
+}
+
+/// Every moving body (each body with a joint, and a free-floating base) needs mass: the
+/// sum over the links merged into it must be positive.
+fn check_body_masses(model: &Model, path: &Path) -> Result<()> {
     for (k, b) in model.bodies.iter().enumerate() {
-        let mut body_mass = 0.0;
-        for part in &b.parts {
-            let Some(inr) = &part.inertial else { continue };
-            let v = |id: ParamId| model.params[id.0].value;
-            let m = v(inr.mass);
-            body_mass += m;
-            let c = inr.inertia.map(v);
-            let local = [[c[0], c[1], c[2]], [c[1], c[3], c[4]], [c[2], c[4], c[5]]];
-            let el = format!("link \"{}\" <inertial>/<inertia>", part.link);
-            let desc = format!(
-                "ixx={} ixy={} ixz={} iyy={} iyz={} izz={}",
-                c[0], c[1], c[2], c[3], c[4], c[5]
-            );
-            let strict = m > 0.0;
-            if let Some(plane) = &model.planar {
-                // Moment about the plane normal, in the inertia frame.
-                let r = linalg::mat_mul(
-                    &rot_body[k],
-                    &linalg::mat_mul(&part.rotation, &inr.com_rotation),
-                );
-                let n_local = linalg::mat_vec(&linalg::transpose(&r), &plane.normal);
-                let inn = linalg::dot(&n_local, &linalg::mat_vec(&local, &n_local));
-                if inn < -1e-12 * (1.0 + c.iter().map(|x| x.abs()).fold(0.0, f64::max)) {
-                    return Err(Error::Model {
-                        path: path.to_path_buf(),
-                        element: el,
-                        message: format!(
-                            "{desc}: the moment of inertia about the plane normal is {inn} < 0"
-                        ),
-                    });
-                }
-                continue;
-            }
-            let e = linalg::symmetric_eigenvalues(&local);
-            let scale = e[2].abs().max(1e-300);
-            let tol = 1e-12 * scale;
-            if (strict && e[0] <= tol) || e[0] < -tol {
-                return Err(Error::Model {
-                    path: path.to_path_buf(),
-                    element: el,
-                    message: format!(
-                        "{desc} is not positive {}definite (principal moments {:?})",
-                        if strict { "" } else { "semi-" },
-                        e
-                    ),
-                });
-            }
-            if e[0] + e[1] < e[2] - tol {
-                return Err(Error::Model {
-                    path: path.to_path_buf(),
-                    element: el,
-                    message: format!(
-                        "{desc} breaks the triangle inequality: principal moments {} + {} < {}",
-                        e[0], e[1], e[2]
-                    ),
-                });
-            }
-        }
+        let body_mass: f64 = b
+            .parts
+            .iter()
+            .filter_map(|part| part.inertial.as_ref())
+            .map(|inr| model.params[inr.mass.0].value)
+            .sum();
         let moving = k > 0 || matches!(model.base, Base::FreeFloating { .. });
         if moving && body_mass <= 0.0 {
             return Err(Error::Model {

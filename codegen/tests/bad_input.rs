@@ -263,6 +263,110 @@ fn impossible_masses_and_inertias_are_rejected() {
     );
 }
 
+/// Two links on parallel z axes, offsets in the x–y plane: a planar model, whose
+/// dynamics see only each link's mass and `izz`.
+fn planar_with_inertial(inertia: &str) -> String {
+    robot(&[
+        link("base"),
+        format!("<link name=\"a\"><inertial><origin xyz=\"0.5 0 0\" rpy=\"0 0 0\"/><mass value=\"1\"/><inertia {inertia}/></inertial></link>"),
+        link("b"),
+        joint("j1", "revolute", "base", "a"),
+        joint("j2", "revolute", "a", "b"),
+    ])
+}
+
+#[test]
+fn planar_models_validate_the_whole_inertia_tensor() {
+    let c = Case::new("planar-inertia");
+    // The same file with a physical tensor loads, and is planar.
+    c.write(
+        "robot.urdf",
+        &planar_with_inertial("ixx=\"0.1\" ixy=\"0\" ixz=\"0\" iyy=\"0.1\" iyz=\"0\" izz=\"0.2\""),
+    );
+    let m = c.write("robot.toml", "urdf = \"robot.urdf\"\nbase = \"fixed\"\n");
+    assert!(model::load(&m).expect("valid model").planar.is_some());
+    // A negative principal moment, though the moment about the plane normal is positive.
+    let msg = c.load(&planar_with_inertial(
+        "ixx=\"-1\" ixy=\"0\" ixz=\"0\" iyy=\"0.2\" iyz=\"0\" izz=\"0.2\"",
+    ));
+    assert_mentions(
+        &msg,
+        &[
+            "robot.urdf",
+            "link \"a\" <inertial>/<inertia>",
+            "ixx=-1 ixy=0 ixz=0 iyy=0.2 iyz=0 izz=0.2",
+            "not positive definite",
+            "[-1.0, 0.2, 0.2]",
+        ],
+    );
+    // Principal moments 0.1, 0.1, 5: no body has them.
+    let msg = fixed_load(
+        &c,
+        &planar_with_inertial("ixx=\"0.1\" ixy=\"0\" ixz=\"0\" iyy=\"0.1\" iyz=\"0\" izz=\"5\""),
+    );
+    assert_mentions(
+        &msg,
+        &[
+            "robot.urdf",
+            "link \"a\" <inertial>/<inertia>",
+            "ixx=0.1 ixy=0 ixz=0 iyy=0.1 iyz=0 izz=5",
+            "breaks the triangle inequality: principal moments 0.1 + 0.1 < 5",
+        ],
+    );
+}
+
+#[test]
+fn inertias_that_do_not_enter_the_dynamics_are_validated_too() {
+    // The base of a fixed-base model never moves, but its tensor must still be physical.
+    let c = Case::new("static-inertia");
+    let msg = fixed_load(
+        &c,
+        &robot(&[
+            "<link name=\"base\"><inertial><origin xyz=\"0 0 0\" rpy=\"0 0 0\"/><mass value=\"3\"/><inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"3\"/></inertial></link>".into(),
+            link("a"),
+            joint("j1", "revolute", "base", "a"),
+        ]),
+    );
+    assert_mentions(
+        &msg,
+        &[
+            "robot.urdf",
+            "link \"base\" <inertial>/<inertia>",
+            "izz=3",
+            "principal moments 1 + 1 < 3",
+        ],
+    );
+}
+
+#[test]
+fn spart_manisat_as_shipped_is_rejected() {
+    // SPART's planar dual-arm tree gives only izz (ixx = iyy = 0). Its planar dynamics
+    // would not notice, but no body has that tensor; tests/build.rs generates the
+    // ManiSat test models from a copy with ixx = iyy = izz / 2 instead.
+    let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../tests/models/spart/ManiSat_2Arm_2_2.urdf")
+        .canonicalize()
+        .expect("the vendored SPART file");
+    let c = Case::new("manisat");
+    let m = c.write(
+        "robot.toml",
+        &format!(
+            "urdf = {:?}\nbase = \"fixed\"\n",
+            urdf.display().to_string()
+        ),
+    );
+    let msg = model::load(&m).unwrap_err().to_string();
+    assert_mentions(
+        &msg,
+        &[
+            "ManiSat_2Arm_2_2.urdf",
+            "link \"Base-Spacecraft\" <inertial>/<inertia>",
+            "ixx=0 ixy=0 ixz=0 iyy=0 iyz=0 izz=0.285",
+            "not positive definite",
+        ],
+    );
+}
+
 #[test]
 fn zero_axis_is_rejected() {
     let c = Case::new("axis");
@@ -419,12 +523,14 @@ fn spatial_actuated_attitude_is_rejected_with_the_reason() {
 
 #[test]
 fn singular_base_block_is_rejected() {
-    // Planar, free attitude: a base without rotational inertia and a point-mass link
-    // sitting on the base's centre of mass has zero locked inertia about the COM.
+    // Planar, free attitude: a base with a vanishing rotational inertia (physical, but
+    // 1e-15 of its mass in kg·m²) and a link of the same kind sitting on the base's centre
+    // of mass: the locked inertia about the COM is numerically zero.
     let c = Case::new("singular-base");
+    let tiny = "<inertia ixx=\"1e-15\" ixy=\"0\" ixz=\"0\" iyy=\"1e-15\" iyz=\"0\" izz=\"1e-15\"/>";
     let urdf = robot(&[
-        "<link name=\"base\"><inertial><origin xyz=\"0 0 0\" rpy=\"0 0 0\"/><mass value=\"1\"/><inertia ixx=\"0\" ixy=\"0\" ixz=\"0\" iyy=\"0\" iyz=\"0\" izz=\"0\"/></inertial></link>".into(),
-        "<link name=\"a\"><inertial><origin xyz=\"0 0 0\" rpy=\"0 0 0\"/><mass value=\"1\"/><inertia ixx=\"0\" ixy=\"0\" ixz=\"0\" iyy=\"0\" iyz=\"0\" izz=\"0\"/></inertial></link>".into(),
+        format!("<link name=\"base\"><inertial><origin xyz=\"0 0 0\" rpy=\"0 0 0\"/><mass value=\"1\"/>{tiny}</inertial></link>"),
+        format!("<link name=\"a\"><inertial><origin xyz=\"0 0 0\" rpy=\"0 0 0\"/><mass value=\"1\"/>{tiny}</inertial></link>"),
         "<joint name=\"j1\" type=\"revolute\"><parent link=\"base\"/><child link=\"a\"/><origin xyz=\"0 0 0\" rpy=\"0 0 0\"/><axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>".into(),
     ]);
     let msg = derive_err(

@@ -14,6 +14,12 @@ pub fn spart(file: &str) -> PathBuf {
         .join(file)
 }
 
+/// The variant of SPART's `ManiSat_2Arm_2_2.urdf` that the `manisat*` models are generated
+/// from (physical tensors with the same planar dynamics; written by build.rs).
+pub fn manisat() -> PathBuf {
+    PathBuf::from(env!("OUT_DIR_FOR_TESTS")).join("manifests/ManiSat_2Arm_2_2.flat.urdf")
+}
+
 /// Path of a file in the repository's model/ folder.
 pub fn repo_model(file: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

@@ -94,7 +94,7 @@ fn fixed_planar_with_gravity_matches_reference() {
 fn fixed_dual_arm_tree_with_gravity_matches_reference() {
     use fxt_control::Dynamics;
     use fxt_tests::manisat_fixed as m;
-    let r = reference(spart("ManiSat_2Arm_2_2.urdf"), FIXED_G_Y);
+    let r = reference(manisat(), FIXED_G_Y);
     check_against_reference::<_, { m::DOF }>("manisat_fixed", &m::Specialized, &r, SAMPLES, TOL);
     check_against_reference::<_, { m::DOF }>(
         "manisat_fixed/Model",
@@ -160,7 +160,7 @@ fn floating_planar_4dof_free_attitude_matches_reference() {
 #[test]
 fn manisat_dual_arm_tree_matches_reference() {
     use fxt_tests::manisat as m;
-    let r = reference(spart("ManiSat_2Arm_2_2.urdf"), FF_ACTUATED);
+    let r = reference(manisat(), FF_ACTUATED);
     check_against_reference::<_, { m::DOF }>("manisat", &m::Specialized, &r, SAMPLES, TOL);
     check_against_reference::<_, { m::DOF }>(
         "manisat/Model",
@@ -174,7 +174,7 @@ fn manisat_dual_arm_tree_matches_reference() {
 #[test]
 fn manisat_free_attitude_matches_reference() {
     use fxt_tests::manisat_free as m;
-    let r = reference(spart("ManiSat_2Arm_2_2.urdf"), FF_FREE);
+    let r = reference(manisat(), FF_FREE);
     check_against_reference::<_, { m::DOF }>("manisat_free", &m::Specialized, &r, SAMPLES, TOL);
 }
 

@@ -125,14 +125,6 @@ fn floating_planar_full_system_in_free_attitude_mode() {
 
 #[test]
 fn manisat_full_system_keeps_zero_momentum() {
-    momentum_and_agreement::<_, 5>(
-        &fxt_tests::manisat::Specialized,
-        spart("ManiSat_2Arm_2_2.urdf"),
-        FF_ACTUATED,
-    );
-    momentum_and_agreement::<_, 4>(
-        &fxt_tests::manisat_free::Specialized,
-        spart("ManiSat_2Arm_2_2.urdf"),
-        FF_FREE,
-    );
+    momentum_and_agreement::<_, 5>(&fxt_tests::manisat::Specialized, manisat(), FF_ACTUATED);
+    momentum_and_agreement::<_, 4>(&fxt_tests::manisat_free::Specialized, manisat(), FF_FREE);
 }
