@@ -43,30 +43,57 @@ pub fn derive_all(model: &Model) -> Result<Derived> {
     })
 }
 
-/// Operation counts of the specialised variant, per function.
+/// Operation counts of one variant, per generated function (what one call evaluates).
 #[derive(Clone, Copy, Debug, Default, serde::Serialize)]
 pub struct Stats {
     pub mass_matrix: usize,
     pub coriolis_matrix: usize,
     pub mass_and_coriolis: usize,
+    pub gravity_torque: usize,
     pub inverse_dynamics: usize,
+    /// The solve and the LDLᵀ pivots it checks.
     pub forward_dynamics: usize,
+    /// Free-floating models only.
+    pub base_twist: Option<usize>,
+    /// Spatial free-floating models only.
+    pub generalized_jacobians: Option<usize>,
 }
 
-/// Operation counts (add + mul + div + sqrt + sin/cos, shared subexpressions counted once).
+/// Operation counts (add + mul + div + sqrt + sin/cos, shared subexpressions counted once;
+/// parameter-only work is free: it is folded in, or precomputed by `Model::new`).
 pub fn stats(d: &Dynamics) -> Stats {
     let g = &d.graph;
-    let free = |id: Id| !g.is_stateful(id);
-    let h = upper(&d.mass);
+    let ops = |roots: &[Id]| g.op_count(roots, |id| !g.is_stateful(id)).total();
     let c: Vec<Id> = d.coriolis.iter().flatten().copied().collect();
     let mut fwd = d.forward.clone();
     fwd.extend(&d.pivots);
     Stats {
-        mass_matrix: g.op_count(&h, free).total(),
-        coriolis_matrix: g.op_count(&c, free).total(),
+        mass_matrix: ops(&upper(&d.mass)),
+        coriolis_matrix: ops(&c),
         mass_and_coriolis: d.mass_and_coriolis_ops(),
-        inverse_dynamics: g.op_count(&d.inverse, free).total(),
-        forward_dynamics: g.op_count(&fwd, free).total(),
+        gravity_torque: ops(&d.gravity),
+        inverse_dynamics: ops(&d.inverse),
+        forward_dynamics: ops(&fwd),
+        base_twist: d.base_twist.map(|(w, v)| ops(&[w, v].concat())),
+        generalized_jacobians: (!d.leaf_jacobians.is_empty())
+            .then(|| ops(&leaf_jacobian_entries(d))),
+    }
+}
+
+/// Every entry of the generalized Jacobians, leaf by leaf, row-major.
+fn leaf_jacobian_entries(d: &Dynamics) -> Vec<Id> {
+    d.leaf_jacobians
+        .iter()
+        .flat_map(|(_, rows)| rows.iter().flatten().copied())
+        .collect()
+}
+
+/// `"N operations."` for a doc comment.
+fn ops_sentence(n: usize) -> String {
+    if n == 1 {
+        "1 operation.".into()
+    } else {
+        format!("{n} operations.")
     }
 }
 
@@ -343,10 +370,12 @@ struct Functions {
 /// robot's H+C took 26–27 ns either way), and the second copy would only add compile time.
 pub const DISPATCH_MIN_OPS: usize = 1500;
 
-/// One generated function: its name, parameters (declaration and forwarding), return
-/// type and body.
+/// One generated function: its name, what it computes (the first sentence of its doc
+/// comment), parameters (declaration and forwarding), return type, body and operation
+/// count.
 struct Method<'a> {
     name: &'a str,
+    summary: &'a str,
     params: TokenStream,
     args: TokenStream,
     ret: TokenStream,
@@ -359,6 +388,7 @@ struct Method<'a> {
 fn method(m: Method, prelude: &TokenStream, runtime: &TokenStream) -> (TokenStream, TokenStream) {
     let Method {
         name,
+        summary,
         params,
         args,
         ret,
@@ -366,8 +396,11 @@ fn method(m: Method, prelude: &TokenStream, runtime: &TokenStream) -> (TokenStre
         ops,
     } = m;
     let ident = Ident::new(name, Span::call_site());
+    let count = ops_sentence(ops);
+    let doc_item = doc(&format!(" {summary} {count}"));
     if ops < DISPATCH_MIN_OPS {
         let item = quote! {
+            #doc_item
             #[inline]
             fn #ident(&self, #params) -> #ret {
                 #prelude
@@ -379,6 +412,7 @@ fn method(m: Method, prelude: &TokenStream, runtime: &TokenStream) -> (TokenStre
     let baseline = Ident::new(&format!("{name}_baseline"), Span::call_site());
     let avx2 = Ident::new(&format!("{name}_avx2"), Span::call_site());
     let item = quote! {
+        #doc_item
         #[inline]
         fn #ident(&self, #params) -> #ret {
             #[cfg(target_arch = "x86_64")]
@@ -392,7 +426,7 @@ fn method(m: Method, prelude: &TokenStream, runtime: &TokenStream) -> (TokenStre
         }
     };
     let doc_base = doc(&format!(
-        " [`Dynamics::{name}`] compiled for the target's baseline instruction set."
+        " [`Dynamics::{name}`] compiled for the target's baseline instruction set. {count}"
     ));
     let doc_avx: Vec<TokenStream> = [
         format!(" [`Dynamics::{name}`] compiled with AVX2 and FMA enabled: the same source as"),
@@ -444,6 +478,7 @@ fn functions(
     let m = matrix(&o, n);
     methods.push(Method {
         name: "mass_matrix",
+        summary: "H(q).",
         params: quote!(q: &[f64; DOF]),
         args: quote!(q),
         ret: quote!([[f64; DOF]; DOF]),
@@ -454,6 +489,7 @@ fn functions(
     let m = matrix(&o, n);
     methods.push(Method {
         name: "coriolis_matrix",
+        summary: "C(q, q̇).",
         params: quote!(q: &[f64; DOF], qd: &[f64; DOF]),
         args: quote!(q, qd),
         ret: quote!([[f64; DOF]; DOF]),
@@ -466,6 +502,7 @@ fn functions(
     let mc = matrix(&o[n * n..], n);
     methods.push(Method {
         name: "mass_and_coriolis",
+        summary: "H(q) and C(q, q̇), shared subexpressions computed once.",
         params: quote!(q: &[f64; DOF], qd: &[f64; DOF]),
         args: quote!(q, qd),
         ret: quote!(([[f64; DOF]; DOF], [[f64; DOF]; DOF])),
@@ -475,15 +512,17 @@ fn functions(
     let (s, o) = body(g, &d.gravity, derived, math, true);
     methods.push(Method {
         name: "gravity_torque",
+        summary: "g(q).",
         params: quote!(q: &[f64; DOF]),
         args: quote!(q),
         ret: quote!([f64; DOF]),
         body: quote! { #(#s)* [#(#o),*] },
-        ops: g.op_count(&d.gravity, |id| !g.is_stateful(id)).total(),
+        ops: st.gravity_torque,
     });
     let (s, o) = body(g, &d.inverse, derived, math, true);
     methods.push(Method {
         name: "inverse_dynamics",
+        summary: "τ = H q̈ + C q̇ + g, without forming H or C.",
         params: quote!(q: &[f64; DOF], qd: &[f64; DOF], qdd: &[f64; DOF]),
         args: quote!(q, qd, qdd),
         ret: quote!([f64; DOF]),
@@ -505,6 +544,7 @@ fn functions(
     });
     methods.push(Method {
         name: "forward_dynamics",
+        summary: "q̈ = H⁻¹ (τ − C q̇ − g) by an unrolled LDLᵀ of H; `Err` on a non-positive pivot.",
         params: quote!(q: &[f64; DOF], qd: &[f64; DOF], tau: &[f64; DOF]),
         args: quote!(q, qd, tau),
         ret: quote!(Result<[f64; DOF], SingularInertia>),
@@ -529,15 +569,19 @@ fn inherent(
     prelude: TokenStream,
 ) -> TokenStream {
     let g = &d.graph;
+    let st = stats(d);
+    let count = |n: Option<usize>| doc(&format!(" {}", ops_sentence(n.unwrap_or(0))));
     let mut items = TokenStream::new();
     if let Some((w, v)) = &d.base_twist {
         let roots: Vec<Id> = w.iter().chain(v.iter()).copied().collect();
         let (s, o) = body(g, &roots, derived, math, true);
         let (ow, ov) = o.split_at(3);
+        let count = count(st.base_twist);
         items.extend(quote! {
             /// Momentum map: the base twist implied by the joint rates under zero
             /// momentum, `(ω₀, v₀)` — angular velocity of the base and velocity of the base
             /// frame origin, both in base-frame components.
+            #count
             pub fn base_twist(&self, q: &[f64; DOF], qd: &[f64; DOF]) -> ([f64; 3], [f64; 3]) {
                 #prelude
                 #(#s)*
@@ -547,11 +591,7 @@ fn inherent(
     }
     if !d.leaf_jacobians.is_empty() {
         let nl = d.leaf_jacobians.len();
-        let roots: Vec<Id> = d
-            .leaf_jacobians
-            .iter()
-            .flat_map(|(_, rows)| rows.iter().flatten().copied())
-            .collect();
+        let roots = leaf_jacobian_entries(d);
         let (s, o) = body(g, &roots, derived, math, true);
         let n = d.dof;
         let leaves = o.chunks(6 * n).map(|leaf| {
@@ -559,11 +599,13 @@ fn inherent(
             quote!([#(#rows),*])
         });
         let nl_lit = Literal::usize_unsuffixed(nl);
+        let count = count(st.generalized_jacobians);
         items.extend(quote! {
             /// Generalized Jacobians `J*` of the leaf links ([`LEAF_LINKS`] order): rows
             /// `(ω; v)` of each leaf link's frame origin in base-frame components, such that
             /// `twist = J*(q) q̇` under zero momentum (Umetani & Yoshida's generalized
             /// Jacobian, SPART's `J*`).
+            #count
             pub fn generalized_jacobians(&self, q: &[f64; DOF]) -> [[[f64; DOF]; 6]; #nl_lit] {
                 #prelude
                 #(#s)*
@@ -634,15 +676,17 @@ pub fn emit_module(model: &Model, derived: &Derived, opts: &EmitOptions) -> Resu
     if let Some((w, v)) = &pd.base_twist {
         all_roots.extend(w.iter().chain(v.iter()));
     }
-    for (_, rows) in &pd.leaf_jacobians {
-        all_roots.extend(rows.iter().flatten());
-    }
+    all_roots.extend(leaf_jacobian_entries(pd));
     let dnodes = derived_nodes(pd, &all_roots);
     let dmap: HashMap<Id, usize> = dnodes.iter().enumerate().map(|(k, &id)| (id, k)).collect();
     let nd = dnodes.len();
     let nd_lit = Literal::usize_unsuffixed(nd);
     let empty = HashMap::new();
     let (dstmts, douts) = body(&pd.graph, &dnodes, &empty, &math, false);
+    let new_doc = doc(&format!(
+        " Precompute the parameter-only subexpressions. {}",
+        ops_sentence(pd.graph.op_count(&dnodes, |_| false).total())
+    ));
     let rt = quote!(#runtime);
     let Functions {
         items: par_funcs,
@@ -794,7 +838,7 @@ pub fn emit_module(model: &Model, derived: &Derived, opts: &EmitOptions) -> Resu
             }
 
             impl Model {
-                /// Precompute the parameter-only subexpressions.
+                #new_doc
                 pub fn new(params: Params) -> Self {
                     let p = &params.to_array();
                     #(#dstmts)*

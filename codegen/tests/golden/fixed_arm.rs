@@ -436,7 +436,7 @@ pub mod fixed_arm {
         derived: [f64; 74],
     }
     impl Model {
-        /// Precompute the parameter-only subexpressions.
+        /// Precompute the parameter-only subexpressions. 260 operations.
         pub fn new(params: Params) -> Self {
             let p = &params.to_array();
             let x0 = p[29] + p[42];
@@ -654,6 +654,7 @@ pub mod fixed_arm {
         fn coordinates(&self) -> [&'static str; DOF] {
             COORDINATES
         }
+        /// H(q). 101 operations.
         #[inline]
         fn mass_matrix(&self, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
             let d = &self.derived;
@@ -683,6 +684,7 @@ pub mod fixed_arm {
                 + d[49] + d[51] + d[53] + d[54] + d[55] + d[56] + 2.0_f64 * x2;
             [[x6, x7, x8], [x7, x9, d[62]], [x8, d[62], d[1]]]
         }
+        /// C(q, q̇). 164 operations.
         #[inline]
         fn coriolis_matrix(&self, q: &[f64; DOF], qd: &[f64; DOF]) -> [[f64; DOF]; DOF] {
             let d = &self.derived;
@@ -736,6 +738,7 @@ pub mod fixed_arm {
             let x31 = 0.5_f64 * (-x27 - x28);
             [[x14, x19, x24], [x25, x26, x29], [x30, x31, 0.0_f64]]
         }
+        /// H(q) and C(q, q̇), shared subexpressions computed once. 210 operations.
         #[inline]
         fn mass_and_coriolis(
             &self,
@@ -807,6 +810,7 @@ pub mod fixed_arm {
                 [[x23, x27, x32], [x33, x34, x37], [x38, x39, 0.0_f64]],
             )
         }
+        /// g(q). 75 operations.
         #[inline]
         fn gravity_torque(&self, q: &[f64; DOF]) -> [f64; DOF] {
             let d = &self.derived;
@@ -834,6 +838,7 @@ pub mod fixed_arm {
             let x9 = 9.81_f64 * (s3 * d[1]);
             [0.0_f64, x8, x9]
         }
+        /// τ = H q̈ + C q̇ + g, without forming H or C. 311 operations.
         #[inline]
         fn inverse_dynamics(
             &self,
@@ -929,6 +934,7 @@ pub mod fixed_arm {
                         + qd[1] * (qd[0] * x35 + qd[1] * (2.0_f64 * x1 + d[64])));
             [x23, x33, x36]
         }
+        /// q̈ = H⁻¹ (τ − C q̇ − g) by an unrolled LDLᵀ of H; `Err` on a non-positive pivot. 334 operations.
         #[inline]
         fn forward_dynamics(
             &self,
@@ -1059,6 +1065,7 @@ pub mod fixed_arm {
         fn coordinates(&self) -> [&'static str; DOF] {
             COORDINATES
         }
+        /// H(q). 22 operations.
         #[inline]
         fn mass_matrix(&self, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
             let x0 = 1.0899999999999999_f64 * q[2];
@@ -1073,6 +1080,7 @@ pub mod fixed_arm {
                 + 1.5_f64 * x1;
             [[x4, x5, x6], [x5, x7, 0.0_f64], [x6, 0.0_f64, 1.5_f64]]
         }
+        /// C(q, q̇). 62 operations.
         #[inline]
         fn coriolis_matrix(&self, q: &[f64; DOF], qd: &[f64; DOF]) -> [[f64; DOF]; DOF] {
             let x0 = q[2] * qd[2];
@@ -1107,6 +1115,7 @@ pub mod fixed_arm {
             let x24 = -x19 - x20;
             [[x7, x12, x16], [x17, x18, x21], [x23, x24, 0.0_f64]]
         }
+        /// H(q) and C(q, q̇), shared subexpressions computed once. 78 operations.
         #[inline]
         fn mass_and_coriolis(
             &self,
@@ -1156,6 +1165,7 @@ pub mod fixed_arm {
                 [[x13, x18, x22], [x23, x24, x27], [x29, x30, 0.0_f64]],
             )
         }
+        /// g(q). 30 operations.
         #[inline]
         fn gravity_torque(&self, q: &[f64; DOF]) -> [f64; DOF] {
             let (s0, c0) = ::fxt_control::math::sin_cos(q[0]);
@@ -1179,6 +1189,7 @@ pub mod fixed_arm {
             let x7 = 14.715_f64 * s1;
             [0.0_f64, x6, x7]
         }
+        /// τ = H q̈ + C q̇ + g, without forming H or C. 104 operations.
         #[inline]
         fn inverse_dynamics(
             &self,
@@ -1231,6 +1242,7 @@ pub mod fixed_arm {
                 + x10 * (x17 + x18);
             [x13, x16, x19]
         }
+        /// q̈ = H⁻¹ (τ − C q̇ − g) by an unrolled LDLᵀ of H; `Err` on a non-positive pivot. 161 operations.
         #[inline]
         fn forward_dynamics(
             &self,

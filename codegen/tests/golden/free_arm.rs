@@ -327,7 +327,7 @@ pub mod free_arm {
         derived: [f64; 46],
     }
     impl Model {
-        /// Precompute the parameter-only subexpressions.
+        /// Precompute the parameter-only subexpressions. 42 operations.
         pub fn new(params: Params) -> Self {
             let p = &params.to_array();
             let x0 = p[12] - p[3];
@@ -416,6 +416,7 @@ pub mod free_arm {
         /// Momentum map: the base twist implied by the joint rates under zero
         /// momentum, `(ω₀, v₀)` — angular velocity of the base and velocity of the base
         /// frame origin, both in base-frame components.
+        /// 425 operations.
         pub fn base_twist(
             &self,
             q: &[f64; DOF],
@@ -550,6 +551,7 @@ pub mod free_arm {
         /// `(ω; v)` of each leaf link's frame origin in base-frame components, such that
         /// `twist = J*(q) q̇` under zero momentum (Umetani & Yoshida's generalized
         /// Jacobian, SPART's `J*`).
+        /// 429 operations.
         pub fn generalized_jacobians(&self, q: &[f64; DOF]) -> [[[f64; DOF]; 6]; 1] {
             let d = &self.derived;
             let (s0, c0) = ::fxt_control::math::sin_cos(q[0]);
@@ -688,6 +690,7 @@ pub mod free_arm {
         fn coordinates(&self) -> [&'static str; DOF] {
             COORDINATES
         }
+        /// H(q). 373 operations.
         #[inline]
         fn mass_matrix(&self, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
             let d = &self.derived;
@@ -807,6 +810,7 @@ pub mod free_arm {
                 - x86 * (x86 * x67) - x88 * (x88 * x77);
             [[x79, x89], [x89, x90]]
         }
+        /// C(q, q̇). 1259 operations.
         #[inline]
         fn coriolis_matrix(&self, q: &[f64; DOF], qd: &[f64; DOF]) -> [[f64; DOF]; DOF] {
             let d = &self.derived;
@@ -1200,6 +1204,7 @@ pub mod free_arm {
                 - x107 * x267 - x112 * x271 - x98 * x276 - x94 * x284 - x93 * x290;
             [[x251, x291], [x298, x299]]
         }
+        /// H(q) and C(q, q̇), shared subexpressions computed once. 1348 operations.
         #[inline]
         fn mass_and_coriolis(
             &self,
@@ -1633,11 +1638,13 @@ pub mod free_arm {
                 - x138 * x298 - x143 * x302 - x129 * x307 - x125 * x315 - x124 * x321;
             ([[x91, x104], [x104, x108]], [[x282, x322], [x329, x330]])
         }
+        /// g(q). 0 operations.
         #[inline]
         fn gravity_torque(&self, q: &[f64; DOF]) -> [f64; DOF] {
             let d = &self.derived;
             [0.0_f64, 0.0_f64]
         }
+        /// τ = H q̈ + C q̇ + g, without forming H or C. 886 operations.
         #[inline]
         fn inverse_dynamics(
             &self,
@@ -1895,6 +1902,7 @@ pub mod free_arm {
                     - x185 * (x185 * x182)) * qdd[1];
             [x187, x188]
         }
+        /// q̈ = H⁻¹ (τ − C q̇ − g) by an unrolled LDLᵀ of H; `Err` on a non-positive pivot. 892 operations.
         #[inline]
         fn forward_dynamics(
             &self,
@@ -2182,6 +2190,7 @@ pub mod free_arm {
         /// Momentum map: the base twist implied by the joint rates under zero
         /// momentum, `(ω₀, v₀)` — angular velocity of the base and velocity of the base
         /// frame origin, both in base-frame components.
+        /// 355 operations.
         pub fn base_twist(
             &self,
             q: &[f64; DOF],
@@ -2312,6 +2321,7 @@ pub mod free_arm {
         /// `(ω; v)` of each leaf link's frame origin in base-frame components, such that
         /// `twist = J*(q) q̇` under zero momentum (Umetani & Yoshida's generalized
         /// Jacobian, SPART's `J*`).
+        /// 345 operations.
         pub fn generalized_jacobians(&self, q: &[f64; DOF]) -> [[[f64; DOF]; 6]; 1] {
             let (s0, c0) = ::fxt_control::math::sin_cos(q[0]);
             let x1 = 0.17_f64 * c0 - 0.11_f64 * s0;
@@ -2438,6 +2448,7 @@ pub mod free_arm {
         fn coordinates(&self) -> [&'static str; DOF] {
             COORDINATES
         }
+        /// H(q). 293 operations.
         #[inline]
         fn mass_matrix(&self, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
             let (s0, c0) = ::fxt_control::math::sin_cos(q[0]);
@@ -2538,6 +2549,7 @@ pub mod free_arm {
                 - x60 * (x60 * x31) - x63 * (x63 * x45) - x65 * (x65 * x56);
             [[x58, x66], [x66, x67]]
         }
+        /// C(q, q̇). 1126 operations.
         #[inline]
         fn coriolis_matrix(&self, q: &[f64; DOF], qd: &[f64; DOF]) -> [[f64; DOF]; DOF] {
             let (s0, c0) = ::fxt_control::math::sin_cos(q[0]);
@@ -2893,6 +2905,7 @@ pub mod free_arm {
                 - x91 * x237 - x77 * x240 - x73 * x246 - x72 * x251;
             [[x220, x252], [x260, x261]]
         }
+        /// H(q) and C(q, q̇), shared subexpressions computed once. 1184 operations.
         #[inline]
         fn mass_and_coriolis(
             &self,
@@ -3274,10 +3287,12 @@ pub mod free_arm {
                 - x106 * x254 - x111 * x257 - x97 * x260 - x93 * x266 - x92 * x271;
             ([[x73, x83], [x83, x85]], [[x240, x272], [x280, x281]])
         }
+        /// g(q). 0 operations.
         #[inline]
         fn gravity_torque(&self, q: &[f64; DOF]) -> [f64; DOF] {
             [0.0_f64, 0.0_f64]
         }
+        /// τ = H q̈ + C q̇ + g, without forming H or C. 775 operations.
         #[inline]
         fn inverse_dynamics(
             &self,
@@ -3506,6 +3521,7 @@ pub mod free_arm {
                     - x68 * x78 - x69 * (x69 * x132) - x139 * (x139 * x137)) * qdd[1];
             [x141, x142]
         }
+        /// q̈ = H⁻¹ (τ − C q̇ − g) by an unrolled LDLᵀ of H; `Err` on a non-positive pivot. 781 operations.
         #[inline]
         fn forward_dynamics(
             &self,

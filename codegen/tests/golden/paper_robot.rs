@@ -333,7 +333,7 @@ pub mod paper_robot {
         derived: [f64; 39],
     }
     impl Model {
-        /// Precompute the parameter-only subexpressions.
+        /// Precompute the parameter-only subexpressions. 608 operations.
         pub fn new(params: Params) -> Self {
             let p = &params.to_array();
             let x0 = p[13] + p[26];
@@ -591,6 +591,7 @@ pub mod paper_robot {
         /// Momentum map: the base twist implied by the joint rates under zero
         /// momentum, `(ω₀, v₀)` — angular velocity of the base and velocity of the base
         /// frame origin, both in base-frame components.
+        /// 65 operations.
         pub fn base_twist(
             &self,
             q: &[f64; DOF],
@@ -624,6 +625,7 @@ pub mod paper_robot {
         fn coordinates(&self) -> [&'static str; DOF] {
             COORDINATES
         }
+        /// H(q). 54 operations.
         #[inline]
         fn mass_matrix(&self, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
             let d = &self.derived;
@@ -642,6 +644,7 @@ pub mod paper_robot {
             let x11 = x8 + x4 * d[22] + x5 * d[23];
             [[x6, x7, x9], [x7, x10, x11], [x9, x11, d[13]]]
         }
+        /// C(q, q̇). 138 operations.
         #[inline]
         fn coriolis_matrix(&self, q: &[f64; DOF], qd: &[f64; DOF]) -> [[f64; DOF]; DOF] {
             let d = &self.derived;
@@ -689,6 +692,7 @@ pub mod paper_robot {
             let x38 = 0.5_f64 * (x31 + x35 - x34);
             [[x9, x21, x28], [x29, x30, x36], [x37, x38, 0.0_f64]]
         }
+        /// H(q) and C(q, q̇), shared subexpressions computed once. 183 operations.
         #[inline]
         fn mass_and_coriolis(
             &self,
@@ -757,11 +761,13 @@ pub mod paper_robot {
                 [[x21, x32, x39], [x40, x41, x47], [x48, x49, 0.0_f64]],
             )
         }
+        /// g(q). 0 operations.
         #[inline]
         fn gravity_torque(&self, q: &[f64; DOF]) -> [f64; DOF] {
             let d = &self.derived;
             [0.0_f64, 0.0_f64, 0.0_f64]
         }
+        /// τ = H q̈ + C q̇ + g, without forming H or C. 225 operations.
         #[inline]
         fn inverse_dynamics(
             &self,
@@ -838,6 +844,7 @@ pub mod paper_robot {
                         + qd[2] * (qd[0] * x42 + qd[1] * x43));
             [x21, x38, x44]
         }
+        /// q̈ = H⁻¹ (τ − C q̇ − g) by an unrolled LDLᵀ of H; `Err` on a non-positive pivot. 232 operations.
         #[inline]
         fn forward_dynamics(
             &self,
@@ -945,6 +952,7 @@ pub mod paper_robot {
         /// Momentum map: the base twist implied by the joint rates under zero
         /// momentum, `(ω₀, v₀)` — angular velocity of the base and velocity of the base
         /// frame origin, both in base-frame components.
+        /// 44 operations.
         pub fn base_twist(
             &self,
             q: &[f64; DOF],
@@ -970,6 +978,7 @@ pub mod paper_robot {
         fn coordinates(&self) -> [&'static str; DOF] {
             COORDINATES
         }
+        /// H(q). 21 operations.
         #[inline]
         fn mass_matrix(&self, q: &[f64; DOF]) -> [[f64; DOF]; DOF] {
             let (s0, c0) = ::fxt_control::math::sin_cos(q[2]);
@@ -985,6 +994,7 @@ pub mod paper_robot {
             let x9 = x6 + x8;
             [[x4, x7, x9], [x7, x5, x8], [x9, x8, 2.202127659574468_f64]]
         }
+        /// C(q, q̇). 43 operations.
         #[inline]
         fn coriolis_matrix(&self, q: &[f64; DOF], qd: &[f64; DOF]) -> [[f64; DOF]; DOF] {
             let (s0, c0) = ::fxt_control::math::sin_cos(q[1]);
@@ -1008,6 +1018,7 @@ pub mod paper_robot {
             let x16 = x13 + x15;
             [[x6, x8, x12], [x14, x2, x11], [x16, x15, 0.0_f64]]
         }
+        /// H(q) and C(q, q̇), shared subexpressions computed once. 60 operations.
         #[inline]
         fn mass_and_coriolis(
             &self,
@@ -1047,10 +1058,12 @@ pub mod paper_robot {
                 [[x14, x16, x20], [x22, x10, x19], [x24, x23, 0.0_f64]],
             )
         }
+        /// g(q). 0 operations.
         #[inline]
         fn gravity_torque(&self, q: &[f64; DOF]) -> [f64; DOF] {
             [0.0_f64, 0.0_f64, 0.0_f64]
         }
+        /// τ = H q̈ + C q̇ + g, without forming H or C. 98 operations.
         #[inline]
         fn inverse_dynamics(
             &self,
@@ -1100,6 +1113,7 @@ pub mod paper_robot {
                         + 1.3404255319148937_f64 * x10);
             [x13, x17, x18]
         }
+        /// q̈ = H⁻¹ (τ − C q̇ − g) by an unrolled LDLᵀ of H; `Err` on a non-positive pivot. 110 operations.
         #[inline]
         fn forward_dynamics(
             &self,
