@@ -189,7 +189,7 @@ impl TrigPoly {
         out
     }
 
-    /// [`TrigPoly::prune`] for callers outside the crate.
+    /// `TrigPoly::prune` for callers outside the crate.
     pub fn prune_public(&mut self, rel: f64) {
         self.prune(rel)
     }

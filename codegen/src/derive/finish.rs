@@ -1,0 +1,133 @@
+//! The last pass: the outputs of the derivation from the forms computed before — the
+//! bias and the fused inverse dynamics (the cheapest candidates), the forward dynamics by
+//! an unrolled LDLᵀ of `H`, and for free-floating bases the base twist and the generalized
+//! Jacobians.
+
+use super::differentiate::lagrange_inverse;
+use super::ldl::Ldl;
+use super::sym::{Sym, Twist, M3, V3};
+use super::tree::{Tree, TreeData};
+use super::Dynamics;
+use crate::expr::{Graph, Id, Var};
+use crate::model::Base;
+use crate::reroot::Rerooted;
+use std::collections::HashMap;
+
+/// The bias, the fused inverse dynamics and the LDLᵀ forward dynamics. `recursive` is
+/// `(inverse, bias)` from the tree recursion; with `lagrange`, the inverse dynamics by
+/// Lagrange's equation is a candidate too; and the bias from the entries of `C` always is
+/// (it shares them with `coriolis_matrix`). The cheapest candidate of each is kept.
+pub(super) fn finish(d: &mut Dynamics, recursive: (Vec<Id>, Vec<Id>), lagrange: bool) {
+    let n = d.dof;
+    let g = &mut d.graph;
+    let c = d.coriolis.clone();
+    let qd: Vec<Id> = (0..n).map(|i| g.var(Var::Qd(i as u32))).collect();
+    let free_ops = |g: &Graph, ids: &[Id]| g.op_count(ids, |id: Id| !g.is_stateful(id)).total();
+    // Candidates for the fused inverse dynamics and the bias; the cheapest is kept.
+    let mut inverse: Option<Vec<Id>> = None;
+    let mut bias: Option<Vec<Id>> = None;
+    let consider = |g: &Graph, slot: &mut Option<Vec<Id>>, cand: Vec<Id>| {
+        if slot
+            .as_ref()
+            .is_none_or(|cur| free_ops(g, &cand) < free_ops(g, cur))
+        {
+            *slot = Some(cand);
+        }
+    };
+    let (rec_inverse, rec_bias) = recursive;
+    consider(g, &mut inverse, rec_inverse);
+    consider(g, &mut bias, rec_bias);
+    if lagrange {
+        let lag = lagrange_inverse(g, &d.mass, &d.gravity);
+        consider(g, &mut inverse, lag);
+    }
+    // Bias C q̇ + g from the C entries (shared with coriolis_matrix).
+    let from_c: Vec<Id> = (0..n)
+        .map(|i| {
+            let cq = g.dot(&c[i], &qd);
+            g.add(cq, d.gravity[i])
+        })
+        .collect();
+    consider(g, &mut bias, from_c);
+    let inverse = inverse.expect("an inverse dynamics candidate");
+    let bias = bias.expect("a bias candidate");
+    // Forward dynamics: H = L D Lᵀ, then q̈ = H⁻¹ (τ − b).
+    let ldl = Ldl::factor(g, &d.mass);
+    let rhs: Vec<Id> = (0..n)
+        .map(|i| {
+            let tau = g.var(Var::Tau(i as u32));
+            g.sub(tau, bias[i])
+        })
+        .collect();
+    let x = ldl.solve(g, &rhs);
+    let piv = ldl.pivots;
+    d.inverse = inverse;
+    d.bias = bias;
+    d.forward = x;
+    d.pivots = piv;
+}
+
+/// Free-floating bases: the base twist `(ω₀, v₀)` implied by the joint rates (the
+/// momentum map), and for spatial models the generalized Jacobians
+/// `J* = ∂(ω_k, v_k + ω_k × p_k)/∂q̇` of the leaf bodies; both in base-frame components of
+/// the original base, also when the derivation was rooted elsewhere. `velocities` are the
+/// body twists of the recursion, at zero momentum.
+pub(super) fn base_motion(
+    d: &mut Dynamics,
+    tree: &Tree,
+    data: &TreeData,
+    rerooted: Option<&Rerooted>,
+    velocities: &[Twist],
+) {
+    let model = tree.model;
+    if !matches!(model.base, Base::FreeFloating { .. }) {
+        return;
+    }
+    let (rot, pos) = (&data.kin.rot, &data.kin.pos);
+    // The original base frame in the derivation's root frame (the root itself unless
+    // re-rooted).
+    let (base_rot, base_pos): (M3, V3) = match rerooted {
+        Some(r) => {
+            let mut sym = Sym { g: &mut d.graph };
+            let b = r.base_body;
+            let e = sym.mconst(&r.base_frame.rotation);
+            let t = sym.offsets(&r.base_frame.translation, &data.par);
+            let rt = sym.mv(&rot[b], &t);
+            (sym.mm(&rot[b], &e), sym.vadd(&pos[b], &rt))
+        }
+        None => (rot[0], pos[0]),
+    };
+    // `(ω, velocity of the point p)` of a body twist, in base-frame components.
+    let point_twist = |g: &mut Graph, t: &Twist, p: &V3| -> (V3, V3) {
+        let mut sym = Sym { g };
+        let wp = sym.cross(&t.w, p);
+        let lin = sym.vadd(&t.v, &wp);
+        (sym.mtv(&base_rot, &t.w), sym.mtv(&base_rot, &lin))
+    };
+    let base_body = rerooted.map_or(0, |r| r.base_body);
+    d.base_twist = Some(point_twist(&mut d.graph, &velocities[base_body], &base_pos));
+    if model.planar.is_some() {
+        return;
+    }
+    let leaves = match rerooted {
+        Some(r) => r.leaves.clone(),
+        None => crate::reroot::leaves(model),
+    };
+    for k in leaves {
+        let g = &mut d.graph;
+        let (w, lin) = point_twist(g, &velocities[k], &pos[k]);
+        let rows: Vec<Id> = w.iter().chain(lin.iter()).copied().collect();
+        let jac: Vec<Vec<Id>> = rows
+            .iter()
+            .map(|&r| {
+                (0..d.dof)
+                    .map(|c| {
+                        let mut memo = HashMap::new();
+                        g.diff(r, Var::Qd(c as u32), &mut memo)
+                    })
+                    .collect()
+            })
+            .collect();
+        d.leaf_jacobians.push((model.bodies[k].name.clone(), jac));
+    }
+}

@@ -1,0 +1,286 @@
+#![allow(clippy::needless_range_loop)] // index loops mirror the matrix formulas
+//! Symbolic derivation of the reduced dynamics of a [`Model`] on an expression [`Graph`].
+//!
+//! The passes share one `tree::Tree` (the structure, computed once from the model) and
+//! one `tree::TreeData` (the symbolic kinematics, computed once on the graph), in the
+//! manner of Pinocchio's model/data split. In order:
+//!
+//! 1. **Kinematics** (`kinematics`), in the base frame: body orientations `R_k(q)` and
+//!    origins `p_k(q)`, composed from the joint origins (constant rotations, parametric
+//!    offsets) and the joint motions (Rodrigues rotation about a constant unit axis, or a
+//!    translation along it); joint twists `S_k`; each body's inertia about the base
+//!    origin and the subtree composites (the backward pass of the composite-rigid-body
+//!    algorithm). With a fixed base the root joints are held at zero for everything but
+//!    gravity: `H`, `C` and the velocity terms do not depend on their positions, and this
+//!    drops one rotation from every chain (iiwa: H+C 3 138 → 2 633 operations, one
+//!    `sin_cos` fewer). With a spatial free-floating base and a free attitude, [`derive()`]
+//!    also derives the model rooted at the tree's centre (`crate::reroot`) and keeps the
+//!    form with fewer H+C operations.
+//! 2. **Full inertia** (`momentum::full_inertia`) over *(base velocity basis, joint
+//!    rates)*: entry `(i, j)` is the unit twist of coordinate `i` dotted with the momentum
+//!    of the subtree moved by coordinate `j` under its unit twist. The base velocity basis
+//!    is the base twist in the base frame: `(ω, v)` for a spatial base, `(ω·n̂, v·u, v·w)`
+//!    for a planar one.
+//! 3. **Momentum reduction** (`momentum`, free-floating bases): zero momentum in the
+//!    eliminated base directions gives the Schur complement `H_red = H_rr − H_re H_ee⁻¹
+//!    H_er`, by a symbolic LDLᵀ of `H_ee` (translations first: their pivots are the
+//!    constant total mass), and the momentum map `X = H_ee⁻¹ H_er` (eliminated base
+//!    velocities `= −X q̇`). The Schur complement does not depend on which basis spans the
+//!    eliminated velocities, so base-frame velocities are exact, and `H_red` depends on the
+//!    joint coordinates only. Zero-momentum (Routh) reduction makes
+//!    `H_red q̈ + C_red q̇ = τ` the exact equations of the remaining coordinates.
+//! 4. **Recursions** (`recursion`): gravity `g_i = −M_i (g · v_i) − ω_i · (h_i × g)`;
+//!    the Coriolis matrix by the body-level Christoffel factorisation of Echeandia &
+//!    Wensing (2021), `C = Σ_k J_kᵀ (I_k J̇_k + B_k J_k)`, applied to the full system and
+//!    projected, `C_red = Zᵀ Γ(Z q̇, ·) Z` with `Z = [I; −X]`; the bias by the recursive
+//!    Newton–Euler algorithm, projected the same way; for fixed bases also the full RNEA
+//!    with accelerations as the inverse dynamics.
+//! 5. **Representation of `H`** ([`crate::trig`]): the recursive form, or each entry's
+//!    exact Fourier form when that needs fewer operations (manifest key `strategy`).
+//! 6. **The differentiated fallback** (`differentiate`), for the expanded form: `C` from
+//!    the Christoffel symbols of `H`, `C = ½ (Ḣ + A − Aᵀ)` with `A_ij = ∂(H q̇)_i / ∂q_j`,
+//!    and the inverse dynamics from Lagrange's equation; each kept only when cheaper than
+//!    the recursion's.
+//! 7. **Outputs** (`finish`): the bias `C q̇ + g` and the fused inverse dynamics
+//!    (whichever candidate is cheapest), the forward dynamics by an unrolled LDLᵀ of `H`,
+//!    and for free-floating bases the base twist (momentum map) and the generalized
+//!    Jacobians `J*` of the leaf links, in the original base frame.
+//!
+//! The passes run in this order on one graph. Node ids follow creation order and order the
+//! operands of commutative nodes, so the order of graph operations is part of the emitted
+//! code (the golden files in `codegen/tests/golden/` pin it).
+
+mod differentiate;
+mod finish;
+mod kinematics;
+mod ldl;
+mod momentum;
+mod recursion;
+mod sym;
+mod tree;
+
+use crate::error::{Error, Result};
+use crate::expr::{Graph, Id};
+use crate::model::{Attitude, Base, Model, StrategyChoice};
+use crate::reroot::Rerooted;
+use sym::Sym;
+use tree::{Tree, TreeData};
+
+/// How parameters enter the expressions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    /// Parameters are leaves `Param(i)`, read from a `Params` value at run time.
+    Parametric,
+    /// Parameters are the URDF's numbers, folded into constants.
+    Specialized,
+}
+
+/// The derived dynamics of one model.
+pub struct Dynamics {
+    pub graph: Graph,
+    pub dof: usize,
+    /// `H` row-major, `n × n` (symmetric: `h[i][j] == h[j][i]` as node ids).
+    pub mass: Vec<Vec<Id>>,
+    /// `C` row-major.
+    pub coriolis: Vec<Vec<Id>>,
+    /// `g(q)`.
+    pub gravity: Vec<Id>,
+    /// `H q̈ + C q̇ + g` (uses `Qdd` leaves).
+    pub inverse: Vec<Id>,
+    /// `C q̇ + g`.
+    pub bias: Vec<Id>,
+    /// Forward dynamics `q̈ = H⁻¹ (τ − C q̇ − g)` by LDLᵀ (uses `Tau` leaves).
+    pub forward: Vec<Id>,
+    /// The LDLᵀ pivots `D_jj` of `H`, in order; all must be > 0.
+    pub pivots: Vec<Id>,
+    /// Free-floating bases: the base twist implied by the joint rates (momentum map),
+    /// `(ω₀, v₀)` of the base frame origin, in base-frame components.
+    pub base_twist: Option<([Id; 3], [Id; 3])>,
+    /// Free-floating spatial bases: the generalized Jacobian `J*` of each leaf link,
+    /// rows `(ω; v)` of the link frame origin in base-frame components, columns the
+    /// reduced coordinates.
+    pub leaf_jacobians: Vec<(String, Vec<Vec<Id>>)>,
+    /// Which representation of `H` was kept (see [`crate::trig`]).
+    pub strategy: Strategy,
+    /// The body the derivation was rooted at, when it is not the base (spatial
+    /// free-floating models, see `crate::reroot`).
+    pub root: Option<String>,
+}
+
+impl Dynamics {
+    /// Operations of `H` and `C` evaluated together (shared subexpressions once,
+    /// parameter-only work free).
+    pub fn mass_and_coriolis_ops(&self) -> usize {
+        let g = &self.graph;
+        let mut roots: Vec<Id> = self.mass.iter().flatten().copied().collect();
+        roots.extend(self.coriolis.iter().flatten());
+        g.op_count(&roots, |id| !g.is_stateful(id)).total()
+    }
+}
+
+/// Derivation strategy for `H` (chosen per model by operation count).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Strategy {
+    /// Unrolled composite-rigid-body recursion with constants folded and zeros dropped.
+    Recursive,
+    /// Fully expanded trigonometric polynomial (exact Fourier form, see [`crate::trig`]).
+    Expanded,
+}
+
+/// Derive the dynamics of `model` in the given mode.
+pub fn derive(model: &Model, mode: Mode) -> Result<Dynamics> {
+    let original = derive_rooted(model, mode, None)?;
+    // A spatial base with a free attitude: the reduced model does not depend on which
+    // body is the root, and rooting at the tree's centre shortens every chain. Both
+    // forms are derived and the one with fewer H+C operations is kept.
+    let spatial_free = matches!(
+        model.base,
+        Base::FreeFloating {
+            attitude: Attitude::Free
+        }
+    ) && model.planar.is_none();
+    if !spatial_free {
+        return Ok(original);
+    }
+    let root = crate::reroot::centre(model);
+    if root == 0 {
+        return Ok(original);
+    }
+    let rerooted = crate::reroot::reroot(model, root);
+    let alt = derive_rooted(&rerooted.model, mode, Some(&rerooted))?;
+    Ok(
+        if alt.mass_and_coriolis_ops() < original.mass_and_coriolis_ops() {
+            alt
+        } else {
+            original
+        },
+    )
+}
+
+/// The derivation, from `model.bodies[0]`. With `rerooted`, `model` is a re-rooted copy
+/// (see `crate::reroot`): joint coordinates are mapped back to the original indices,
+/// and the base twist and the generalized Jacobians are expressed in the original base
+/// frame.
+pub(crate) fn derive_rooted(
+    model: &Model,
+    mode: Mode,
+    rerooted: Option<&Rerooted>,
+) -> Result<Dynamics> {
+    let tree = Tree::new(model, rerooted)?;
+    let mut graph = Graph::new();
+    let data = TreeData::new(&mut graph, &tree, mode);
+    let mut s = Sym { g: &mut graph };
+    let full = momentum::full_inertia(&mut s, &tree, &data);
+    momentum::check_base_block(s.g, &full, &tree)?;
+    let mass = momentum::schur_complement(s.g, &full, &tree)?;
+    let gravity = recursion::gravity(&mut s, &tree, &data);
+    let map = momentum::momentum_map(s.g, &full, &tree);
+    let rec = recursion::coriolis_bias_inverse(&mut s, &tree, &data, &map, &gravity, &mass);
+
+    // Results in the user's coordinate order (a permutation only when re-rooted).
+    let user = |v: &[Id]| to_user_order(&tree.user_index, v);
+    let user_matrix = |m: &[Vec<Id>]| {
+        to_user_order(
+            &tree.user_index,
+            &m.iter().map(|row| user(row)).collect::<Vec<_>>(),
+        )
+    };
+    let rec = recursion::Recursive {
+        coriolis: user_matrix(&rec.coriolis),
+        inverse: user(&rec.inverse),
+        bias: user(&rec.bias),
+        velocities: rec.velocities,
+    };
+    let mut dynamics = Dynamics {
+        graph,
+        dof: tree.dof,
+        mass: user_matrix(&mass),
+        coriolis: vec![],
+        gravity: user(&gravity),
+        inverse: vec![],
+        bias: vec![],
+        forward: vec![],
+        pivots: vec![],
+        base_twist: None,
+        leaf_jacobians: vec![],
+        strategy: Strategy::Recursive,
+        root: rerooted.map(|_| model.bodies[0].name.clone()),
+    };
+    choose_mass_form(&mut dynamics, model, mode)?;
+    let differentiated = dynamics.strategy == Strategy::Expanded;
+    if differentiated {
+        differentiate::christoffel_coriolis(&mut dynamics);
+        crate::trig::expand_coriolis(&mut dynamics, mode);
+    }
+    finish::base_motion(&mut dynamics, &tree, &data, rerooted, &rec.velocities);
+    choose_coriolis(&mut dynamics, rec.coriolis);
+    finish::finish(&mut dynamics, (rec.inverse, rec.bias), differentiated);
+    if dynamics.strategy == Strategy::Expanded {
+        let inv = dynamics.inverse.clone();
+        if let Some(better) = crate::trig::expand_if_cheaper(&mut dynamics, &inv, mode) {
+            dynamics.inverse = better;
+        }
+    }
+    Ok(dynamics)
+}
+
+/// Keep the recursion's `C` (`recursive`) unless the differentiated one already in
+/// `dynamics` (expanded strategy) needs fewer operations.
+fn choose_coriolis(dynamics: &mut Dynamics, recursive: Vec<Vec<Id>>) {
+    let g = &dynamics.graph;
+    let ops = |m: &[Vec<Id>]| {
+        let flat: Vec<Id> = m.iter().flatten().copied().collect();
+        g.op_count(&flat, |id| !g.is_stateful(id)).total()
+    };
+    if dynamics.coriolis.is_empty() || ops(&recursive) <= ops(&dynamics.coriolis) {
+        dynamics.coriolis = recursive;
+    }
+}
+
+/// `v` (in derivation order) in the user's coordinate order: entry `r` goes to
+/// `user_index[r]`.
+fn to_user_order<T: Clone>(user_index: &[usize], v: &[T]) -> Vec<T> {
+    let mut out = v.to_vec();
+    for (r, x) in v.iter().enumerate() {
+        out[user_index[r]] = x.clone();
+    }
+    out
+}
+
+/// Keep the expanded (Fourier) form of `H` when it evaluates in fewer operations, or when
+/// the manifest asks for it (an error if it cannot be formed).
+fn choose_mass_form(dynamics: &mut Dynamics, model: &Model, mode: Mode) -> Result<()> {
+    let choice = model.strategy;
+    if choice == StrategyChoice::Recursive {
+        return Ok(());
+    }
+    let Some(expanded) = crate::trig::expand_mass_matrix(dynamics, mode) else {
+        if choice == StrategyChoice::Expanded {
+            return Err(Error::Derivation {
+                path: model.manifest_path.clone(),
+                message: format!(
+                    "manifest key `strategy` = \"expanded\": model \"{}\" is too large for the expanded form (an entry of H exceeds {} trigonometric terms, or is not polynomial in sin/cos, as with a free attitude); use strategy = \"recursive\" or \"auto\"",
+                    model.name,
+                    crate::trig::MAX_TERMS
+                ),
+            });
+        }
+        return Ok(());
+    };
+    let dof = dynamics.dof;
+    let g = &dynamics.graph;
+    let upper = |m: &Vec<Vec<Id>>| -> Vec<Id> {
+        (0..dof)
+            .flat_map(|i| (i..dof).map(move |j| (i, j)))
+            .map(|(i, j)| m[i][j])
+            .collect()
+    };
+    let free = |id: Id| !g.is_stateful(id);
+    let ops_rec = g.op_count(&upper(&dynamics.mass), free).total();
+    let ops_exp = g.op_count(&upper(&expanded), free).total();
+    if choice == StrategyChoice::Expanded || ops_exp <= ops_rec {
+        dynamics.mass = expanded;
+        dynamics.strategy = Strategy::Expanded;
+    }
+    Ok(())
+}
