@@ -8,7 +8,15 @@
 //!     .unwrap_or_else(|e| { eprintln!("{e}"); std::process::exit(1) });
 //! ```
 //! and in the crate: `include!(concat!(env!("OUT_DIR"), "/robot.rs"));`, which defines
-//! `pub mod robot { … }`.
+//! `pub mod robot { … }` (the module name is the manifest's file stem, sanitised).
+//!
+//! Each module has `DOF`, `COORDINATES` (names), `COORDINATE_INFO` (each coordinate's
+//! unit and the URDF's `<limit>`, as `fxt_control::CoordinateInfo`), `PARAM_COUNT`,
+//! `SOURCE_SHA256` (of the manifest, then the URDF), `LEAF_LINKS`, the `Params` struct
+//! (default: the URDF's numbers), the parametrised `Model` and the constants-folded
+//! `Specialized`, both implementing `fxt_control::Dynamics<DOF>`, and a `Generated` marker
+//! implementing `fxt_control::GeneratedModel<DOF>` for code that is generic over models.
+//! The golden files in `codegen/tests/golden/` are complete examples.
 
 use crate::emit::{self, EmitOptions};
 use crate::error::{Error, Result};
@@ -64,8 +72,19 @@ impl Builder {
         self
     }
 
-    /// Also write `<file>` that `include!`s every model and defines the `MODELS` table
-    /// and a `with_model!` dispatch macro (used by `fxt-generated`).
+    /// Also write `<file>`, which `include!`s every model's module and defines
+    ///
+    /// - `MODELS: &[ModelInfo]`, one `ModelInfo { name, dof, coordinates }` per model (its
+    ///   name, degrees of freedom and `COORDINATES`). `ModelInfo` is not generated: the
+    ///   crate that includes the file defines it, with fields `name: &'static str`,
+    ///   `dof: usize` and `coordinates: &'static [&'static str]` (as `fxt-generated` and
+    ///   `fxt-tests` do);
+    /// - `with_model!(name, m => body)`, exported at the including crate's root, which
+    ///   evaluates `body` with `m` bound to the module of the model called `name` (a
+    ///   `&str`): `Some(body)`, or `None` for an unknown name. The file must therefore be
+    ///   included at the crate root.
+    ///
+    /// Code generic over models can use each module's `Generated` marker instead.
     pub fn aggregate(mut self, file: &str) -> Self {
         self.aggregate = Some(file.to_string());
         self
@@ -202,7 +221,7 @@ fn aggregate_source(models: &[Generated]) -> Result<String> {
     let tokens = quote! {
         #( include!(concat!(env!("OUT_DIR"), #files)); )*
 
-        /// Every generated model: `(name, module path, DOF)`.
+        /// Every generated model: its name, degrees of freedom and coordinate names.
         pub const MODELS: &[ModelInfo] = &[
             #( ModelInfo { name: #names, dof: #dofs, coordinates: &#mods::COORDINATES }, )*
         ];

@@ -2,8 +2,8 @@
 //!
 //! Turns a model file (a `<name>.toml` manifest plus its URDF) into specialised,
 //! allocation-free Rust for the model's joint-space inertia `H(q)`, Coriolis matrix
-//! `C(q, q̇)` (from the Christoffel symbols of `H`), gravity, fused inverse dynamics and
-//! an unrolled LDLᵀ forward dynamics.
+//! `C(q, q̇)` (the Christoffel-symbol form, by a tree recursion), gravity, fused inverse
+//! dynamics and an unrolled LDLᵀ forward dynamics.
 //!
 //! ```no_run
 //! // build.rs of a user crate, in the manner of prost-build:
@@ -15,7 +15,8 @@
 //!
 //! Pipeline: [`model::load`] (parse + validate) → [`derive::derive`] (symbolic
 //! derivation on a hash-consed [`expr::Graph`], optional exact Fourier simplification in
-//! [`trig`]) → [`emit`] (syn/quote syntax trees, formatted by prettyplease).
+//! [`trig`]) → [`emit`] (syn/quote syntax trees, formatted by prettyplease);
+//! [`builder::generate_source`] runs the last two for one model, as [`Builder`] does.
 
 pub mod builder;
 pub mod derive;
