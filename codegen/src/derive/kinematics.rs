@@ -7,7 +7,7 @@ use super::sym::{Composite, Sym, Twist, M3, V3};
 use super::tree::Tree;
 use crate::expr::{Id, Var};
 use crate::linalg::Vec3;
-use crate::model::{Base, JointKind, Model};
+use crate::model::{Base, Body, JointKind, Model};
 
 /// The base velocity basis, as unit twists fixed in the base frame: the kept directions
 /// (the planar attitude, when actuated), then the eliminated ones, translations first.
@@ -157,14 +157,35 @@ fn frames(
 /// centre of mass and inertia about that centre, in the body frame; the base-frame inertia
 /// is then `R Ic Rᵀ` plus the parallel-axis shift to the base origin. (A diagonal `Ic`
 /// keeps the congruence cheap, which an inertia about the body origin, made dense by the
-/// shift, would not.)
+/// shift, would not.) The root, and a massless body, are summed about the body origin
+/// instead.
 fn body_inertias(s: &mut Sym, model: &Model, par: &[Id], rot: &[M3], pos: &[V3]) -> Vec<Composite> {
-    let nb = model.bodies.len();
-    let zero3 = [s.g.zero(); 3];
-    let mut comp: Vec<Composite> = Vec::with_capacity(nb);
+    let mut out = Vec::with_capacity(model.bodies.len());
     for (k, body) in model.bodies.iter().enumerate() {
+        let parts = BodyParts::new(s, body, par);
+        out.push(if k == 0 || s.g.as_const(parts.m) == Some(0.0) {
+            parts.about_body_origin(s, k, &rot[k], &pos[k])
+        } else {
+            parts.about_centre_of_mass(s, &rot[k], &pos[k])
+        });
+    }
+    out
+}
+
+/// The inertial parts of one body, in the body frame.
+struct BodyParts {
+    /// Total mass `m = Σ m_i`.
+    m: Id,
+    /// First moment `h = Σ m_i c_i` about the body origin.
+    h: V3,
+    /// Each part's mass, centre of mass `c_i` and inertia `Ic_i` about it.
+    parts: Vec<(Id, V3, M3)>,
+}
+
+impl BodyParts {
+    fn new(s: &mut Sym, body: &Body, par: &[Id]) -> Self {
         let mut m = s.g.zero();
-        let mut h = zero3;
+        let mut h = [s.g.zero(); 3];
         let mut parts: Vec<(Id, V3, M3)> = Vec::new();
         for part in &body.parts {
             let Some(inr) = &part.inertial else { continue };
@@ -184,58 +205,65 @@ fn body_inertias(s: &mut Sym, model: &Model, par: &[Id], rot: &[M3], pos: &[V3])
             h = s.vadd(&h, &mc);
             parts.push((pm, c, ic));
         }
-        let in_base = if k == 0 || s.g.as_const(m) == Some(0.0) {
-            // About the body (= base) origin.
-            let mut inertia = [[s.g.zero(); 3]; 3];
-            for (pm, c, ic) in &parts {
-                let sh = s.shift(*pm, c, &zero3);
-                let io = s.madd(ic, &sh);
-                inertia = s.madd(&inertia, &io);
-            }
-            if k == 0 {
-                Composite { m, h, i: inertia }
-            } else {
-                let i_rot = s.congruence(&rot[k], &inertia);
-                let rho = s.mv(&rot[k], &h);
-                let sh = s.shift(m, &pos[k], &rho);
-                let i0 = s.madd(&i_rot, &sh);
-                let mp = s.vscale(m, &pos[k]);
-                let h0 = s.vadd(&mp, &rho);
-                Composite { m, h: h0, i: i0 }
-            }
-        } else {
-            // Combined centre of mass and inertia about it (body frame).
-            let (cbar, icbar) = if parts.len() == 1 {
-                (parts[0].1, parts[0].2)
-            } else {
-                let one = s.g.one();
-                let inv_m = s.g.div(one, m);
-                let cbar = s.vscale(inv_m, &h);
-                let mut icbar = [[s.g.zero(); 3]; 3];
-                for (pm, c, ic) in &parts {
-                    let minus = s.g.constant(-1.0);
-                    let neg = s.vscale(minus, &cbar);
-                    let d = s.vadd(c, &neg);
-                    let sh = s.shift(*pm, &d, &zero3);
-                    let io = s.madd(ic, &sh);
-                    icbar = s.madd(&icbar, &io);
-                }
-                (cbar, icbar)
-            };
-            let rc = s.mv(&rot[k], &cbar);
-            let pc = s.vadd(&pos[k], &rc);
-            let ic_w = s.congruence(&rot[k], &icbar);
-            let sh = s.shift(m, &pc, &zero3);
-            let i0 = s.madd(&ic_w, &sh);
-            Composite {
-                m,
-                h: s.vscale(m, &pc),
-                i: i0,
-            }
-        };
-        comp.push(in_base);
+        BodyParts { m, h, parts }
     }
-    comp
+
+    /// The parts summed about the body origin, then (unless the body is the root, whose
+    /// frame is the base frame) rotated and shifted to the base origin.
+    fn about_body_origin(&self, s: &mut Sym, k: usize, rot: &M3, pos: &V3) -> Composite {
+        let zero3 = [s.g.zero(); 3];
+        let (m, h) = (self.m, self.h);
+        let mut inertia = [[s.g.zero(); 3]; 3];
+        for (pm, c, ic) in &self.parts {
+            let sh = s.shift(*pm, c, &zero3);
+            let io = s.madd(ic, &sh);
+            inertia = s.madd(&inertia, &io);
+        }
+        if k == 0 {
+            return Composite { m, h, i: inertia };
+        }
+        let i_rot = s.congruence(rot, &inertia);
+        let rho = s.mv(rot, &h);
+        let sh = s.shift(m, pos, &rho);
+        let i0 = s.madd(&i_rot, &sh);
+        let mp = s.vscale(m, pos);
+        let h0 = s.vadd(&mp, &rho);
+        Composite { m, h: h0, i: i0 }
+    }
+
+    /// The combined centre of mass `c̄` and inertia `Ic̄` about it (body frame), then
+    /// `R Ic̄ Rᵀ` shifted to the base origin.
+    fn about_centre_of_mass(&self, s: &mut Sym, rot: &M3, pos: &V3) -> Composite {
+        let zero3 = [s.g.zero(); 3];
+        let (m, h, parts) = (self.m, self.h, &self.parts);
+        let (cbar, icbar) = if parts.len() == 1 {
+            (parts[0].1, parts[0].2)
+        } else {
+            let one = s.g.one();
+            let inv_m = s.g.div(one, m);
+            let cbar = s.vscale(inv_m, &h);
+            let mut icbar = [[s.g.zero(); 3]; 3];
+            for (pm, c, ic) in parts {
+                let minus = s.g.constant(-1.0);
+                let neg = s.vscale(minus, &cbar);
+                let d = s.vadd(c, &neg);
+                let sh = s.shift(*pm, &d, &zero3);
+                let io = s.madd(ic, &sh);
+                icbar = s.madd(&icbar, &io);
+            }
+            (cbar, icbar)
+        };
+        let rc = s.mv(rot, &cbar);
+        let pc = s.vadd(pos, &rc);
+        let ic_w = s.congruence(rot, &icbar);
+        let sh = s.shift(m, &pc, &zero3);
+        let i0 = s.madd(&ic_w, &sh);
+        Composite {
+            m,
+            h: s.vscale(m, &pc),
+            i: i0,
+        }
+    }
 }
 
 /// Subtree (composite) inertias: each body's plus those of its descendants (children come

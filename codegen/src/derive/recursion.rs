@@ -34,8 +34,8 @@
 //! frame, projected the same way.
 
 use super::sym::{
-    cross_matrix, force_add, force_cross, force_scale, momentum, motion_cross, project, Force, Sym,
-    Twist, M3, V3,
+    cross_matrix, force_add, force_cross, force_scale, momentum, motion_cross, project, Composite,
+    Force, Sym, Twist, M3, V3,
 };
 use super::tree::{Tree, TreeData};
 use crate::expr::{Id, Var};
@@ -213,28 +213,7 @@ impl SubtreeRates {
             momentum_sub.push((l, kk));
             // ḣ = m u + ω × h (= L)
             hdot_sub.push(l);
-            // J̇ = [ω]J − J[ω] − [u][h] − [h][u]; [a][b] + [b][a] = a bᵀ + b aᵀ − 2(a·b)E
-            let mut jd = [[s.g.zero(); 3]; 3];
-            let wx = cross_matrix(s, &v.w);
-            let wj = s.mm(&wx, &b.i);
-            let uh = s.dot(&v.v, &b.h);
-            for a in 0..3 {
-                for c in a..3 {
-                    let t1 = s.g.add(wj[a][c], wj[c][a]);
-                    let x = s.g.mul(v.v[a], b.h[c]);
-                    let y = s.g.mul(b.h[a], v.v[c]);
-                    let xy = s.g.add(x, y);
-                    let mut t2 = s.g.neg(xy);
-                    if a == c {
-                        let two = s.c(2.0);
-                        let t = s.g.mul(two, uh);
-                        t2 = s.g.add(t2, t);
-                    }
-                    jd[a][c] = s.g.add(t1, t2);
-                    jd[c][a] = jd[a][c];
-                }
-            }
-            jdot_sub.push(jd);
+            jdot_sub.push(rotational_inertia_rate(s, &b, &v));
         }
         for k in (1..nb).rev() {
             let p = tree.parent(k);
@@ -259,6 +238,33 @@ impl SubtreeRates {
             jdot: jdot_sub,
         }
     }
+}
+
+/// `J̇ = [ω]J − J[ω] − [u][h] − [h][u]`, the rate of a body's rotational inertia `J` about
+/// the base origin under its twist `(ω, u)` (`h` its first moment), using
+/// `[a][b] + [b][a] = a bᵀ + b aᵀ − 2(a·b)E`.
+fn rotational_inertia_rate(s: &mut Sym, b: &Composite, v: &Twist) -> M3 {
+    let mut jd = [[s.g.zero(); 3]; 3];
+    let wx = cross_matrix(s, &v.w);
+    let wj = s.mm(&wx, &b.i);
+    let uh = s.dot(&v.v, &b.h);
+    for a in 0..3 {
+        for c in a..3 {
+            let t1 = s.g.add(wj[a][c], wj[c][a]);
+            let x = s.g.mul(v.v[a], b.h[c]);
+            let y = s.g.mul(b.h[a], v.v[c]);
+            let xy = s.g.add(x, y);
+            let mut t2 = s.g.neg(xy);
+            if a == c {
+                let two = s.c(2.0);
+                let t = s.g.mul(two, uh);
+                t2 = s.g.add(t2, t);
+            }
+            jd[a][c] = s.g.add(t1, t2);
+            jd[c][a] = jd[a][c];
+        }
+    }
+    jd
 }
 
 /// Full coordinate `x` precedes `y` (`x ⪯ y`): base directions form a chain above the

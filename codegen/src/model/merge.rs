@@ -38,97 +38,138 @@ pub(super) fn bodies(
     tolerance: f64,
     path: &Path,
 ) -> Result<Bodies> {
-    let mut params = ParamTable::default();
-    let mut rotations = Rotations::new(tolerance);
-    let mut placement: Vec<Option<Placement>> = vec![None; robot.links.len()];
-    let mut bodies: Vec<Body> = Vec::new();
-    // Does the link move? (false: rigidly attached to a fixed base)
-    let mut moves = vec![false; robot.links.len()];
+    let mut walk = Walk {
+        robot,
+        path,
+        params: ParamTable::default(),
+        rotations: Rotations::new(tolerance),
+        placement: vec![None; robot.links.len()],
+        moves: vec![false; robot.links.len()],
+        bodies: Vec::new(),
+    };
     for &l in &tree.order {
-        let link = &robot.links[l];
         let here = match tree.parent[l] {
-            None => {
-                moves[l] = matches!(base, Base::FreeFloating { .. });
-                bodies.push(Body {
-                    name: link.name.clone(),
-                    parent: None,
-                    joint: None,
-                    parts: Vec::new(),
-                });
-                Placement {
-                    body: 0,
-                    rotation: linalg::IDENTITY,
-                    translation: Vec::new(),
-                }
-            }
-            Some((ji, parent)) => {
-                let j = &robot.joints[ji];
-                moves[l] = moves[parent];
-                let at_parent = placement[parent].clone().expect("parent placed");
-                let origin = joints::origin(path, j, &mut params, &mut rotations)?;
-                // The joint frame in the parent *body* frame.
-                let mut translation = at_parent.translation;
-                translation.push(Offset {
-                    rotation: at_parent.rotation,
-                    xyz: origin.xyz,
-                });
-                let rotation = linalg::mat_mul(&at_parent.rotation, &origin.rotation);
-                match joints::motion(path, j)? {
-                    None => Placement {
-                        body: at_parent.body,
-                        rotation,
-                        translation,
-                    },
-                    Some(kind) => {
-                        let axis = joints::unit_axis(path, j)?;
-                        let limits = joints::limits(path, j)?;
-                        moves[l] = true;
-                        bodies.push(Body {
-                            name: link.name.clone(),
-                            parent: Some(at_parent.body),
-                            joint: Some(MovableJoint {
-                                name: j.name.clone(),
-                                kind,
-                                axis,
-                                rotation,
-                                translation,
-                                limits,
-                            }),
-                            parts: Vec::new(),
-                        });
-                        Placement {
-                            body: bodies.len() - 1,
-                            rotation: linalg::IDENTITY,
-                            translation: Vec::new(),
-                        }
-                    }
-                }
-            }
+            None => walk.root(l, base),
+            Some((joint, parent)) => walk.child(l, joint, parent)?,
         };
         let mounting = Mounting {
-            moves: moves[l],
-            by_fixed_joint: tree.parent[l]
-                .is_some_and(|(ji, _)| robot.joints[ji].joint_type == urdf_rs::JointType::Fixed),
+            moves: walk.moves[l],
+            by_fixed_joint: tree.parent[l].is_some_and(|(joint, _)| {
+                robot.joints[joint].joint_type == urdf_rs::JointType::Fixed
+            }),
         };
-        let inertial = links::inertial(
-            path,
-            link,
-            with_inertial.contains(&link.name),
+        walk.attach(
+            l,
+            here,
             mounting,
-            &mut params,
-            &mut rotations,
+            with_inertial.contains(&robot.links[l].name),
         )?;
-        bodies[here.body].parts.push(Part {
+    }
+    Ok(Bodies {
+        bodies: walk.bodies,
+        params: walk.params.params,
+        snapped: walk.rotations.snapped,
+    })
+}
+
+/// The state of the depth-first walk over the links.
+struct Walk<'a> {
+    robot: &'a urdf_rs::Robot,
+    path: &'a Path,
+    params: ParamTable,
+    rotations: Rotations,
+    /// Where each link visited so far is.
+    placement: Vec<Option<Placement>>,
+    /// Does the link move? (false: rigidly attached to a fixed base)
+    moves: Vec<bool>,
+    bodies: Vec<Body>,
+}
+
+impl Walk<'_> {
+    /// The root link: the base body, moving if the base is free-floating.
+    fn root(&mut self, l: usize, base: Base) -> Placement {
+        self.moves[l] = matches!(base, Base::FreeFloating { .. });
+        self.bodies.push(Body {
+            name: self.robot.links[l].name.clone(),
+            parent: None,
+            joint: None,
+            parts: Vec::new(),
+        });
+        Placement {
+            body: 0,
+            rotation: linalg::IDENTITY,
+            translation: Vec::new(),
+        }
+    }
+
+    /// Link `l`, hung on `joint` below link `parent`: a new body for a movable joint, or a
+    /// place in the parent's body for a fixed one.
+    fn child(&mut self, l: usize, joint: usize, parent: usize) -> Result<Placement> {
+        let (path, j) = (self.path, &self.robot.joints[joint]);
+        self.moves[l] = self.moves[parent];
+        let at_parent = self.placement[parent].clone().expect("parent placed");
+        let origin = joints::origin(path, j, &mut self.params, &mut self.rotations)?;
+        // The joint frame in the parent *body* frame.
+        let mut translation = at_parent.translation;
+        translation.push(Offset {
+            rotation: at_parent.rotation,
+            xyz: origin.xyz,
+        });
+        let rotation = linalg::mat_mul(&at_parent.rotation, &origin.rotation);
+        let Some(kind) = joints::motion(path, j)? else {
+            return Ok(Placement {
+                body: at_parent.body,
+                rotation,
+                translation,
+            });
+        };
+        let axis = joints::unit_axis(path, j)?;
+        let limits = joints::limits(path, j)?;
+        self.moves[l] = true;
+        self.bodies.push(Body {
+            name: self.robot.links[l].name.clone(),
+            parent: Some(at_parent.body),
+            joint: Some(MovableJoint {
+                name: j.name.clone(),
+                kind,
+                axis,
+                rotation,
+                translation,
+                limits,
+            }),
+            parts: Vec::new(),
+        });
+        Ok(Placement {
+            body: self.bodies.len() - 1,
+            rotation: linalg::IDENTITY,
+            translation: Vec::new(),
+        })
+    }
+
+    /// Add link `l` at `here` as a part of its body, with its inertial.
+    fn attach(
+        &mut self,
+        l: usize,
+        here: Placement,
+        mounting: Mounting,
+        has_inertial: bool,
+    ) -> Result<()> {
+        let link = &self.robot.links[l];
+        let inertial = links::inertial(
+            self.path,
+            link,
+            has_inertial,
+            mounting,
+            &mut self.params,
+            &mut self.rotations,
+        )?;
+        self.bodies[here.body].parts.push(Part {
             link: link.name.clone(),
             rotation: here.rotation,
             translation: here.translation.clone(),
             inertial,
         });
-        placement[l] = Some(here);
+        self.placement[l] = Some(here);
+        Ok(())
     }
-    Ok(Bodies {
-        bodies,
-        params: params.params,
-        snapped: rotations.snapped,
-    })
 }
