@@ -7,9 +7,17 @@ use fxt_verify::reference::{Attitude, BaseKind, ReferenceModel};
 use nalgebra::DMatrix;
 use std::path::PathBuf;
 
-/// Path of a SPART URDF (resolved by build.rs).
+/// Path of a SPART URDF in `tests/models/spart/`.
 pub fn spart(file: &str) -> PathBuf {
-    PathBuf::from(env!("FXT_SPART_DIR_RESOLVED")).join(file)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("models/spart")
+        .join(file)
+}
+
+/// The variant of SPART's `ManiSat_2Arm_2_2.urdf` that the `manisat*` models are generated
+/// from (physical tensors with the same planar dynamics; written by build.rs).
+pub fn manisat() -> PathBuf {
+    PathBuf::from(env!("OUT_DIR_FOR_TESTS")).join("manifests/ManiSat_2Arm_2_2.flat.urdf")
 }
 
 /// Path of a file in the repository's model/ folder.
