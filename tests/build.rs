@@ -103,6 +103,15 @@ fn main() {
     std::fs::write(&hostile, "urdf = \"hostile.urdf\"\nbase = \"fixed\"\n").expect("write");
     std::fs::write(manifests.join("hostile.urdf"), HOSTILE_URDF).expect("write");
     builder = builder.model(&hostile);
+    // Models nobody tuned for: random serial arms from a fixed seed (see random_arm).
+    for (name, seed, joints, manifest) in RANDOM_ARMS {
+        let urdf = manifests.join(format!("{name}.urdf"));
+        std::fs::write(&urdf, random_arm(*seed, *joints)).expect("write random arm");
+        let path = manifests.join(format!("{name}.toml"));
+        std::fs::write(&path, format!("urdf = \"{name}.urdf\"\n{manifest}"))
+            .expect("write manifest");
+        builder = builder.model(&path);
+    }
     if let Err(e) = builder.compile() {
         eprintln!("error: {e}");
         std::process::exit(1);
@@ -183,3 +192,78 @@ const HOSTILE_URDF: &str = r#"<?xml version="1.0"?>
   </link>
 </robot>
 "#;
+
+/// `(name, seed, joints, manifest after the urdf key)` of the random arms.
+const RANDOM_ARMS: &[(&str, u64, usize, &str)] = &[
+    (
+        "random_fixed",
+        0x5eed_0001,
+        3,
+        "base = \"fixed\"\ngravity = [0.0, 0.0, -9.81]\n",
+    ),
+    (
+        "random_free",
+        0x5eed_0002,
+        3,
+        "base = \"free-floating\"\nattitude = \"free\"\n",
+    ),
+];
+
+/// A serial arm of `joints` revolute joints (one prismatic in the middle) drawn from
+/// `seed` (xorshift64*): random joint axes and offsets, link masses 0.5–4 kg and inertia
+/// tensors from random principal moments that meet the triangle inequality, rotated by
+/// random `rpy`. The base is a 20–60 kg box. Deterministic, so tests can name it.
+fn random_arm(seed: u64, joints: usize) -> String {
+    let mut state = seed;
+    let mut u = |lo: f64, hi: f64| {
+        state ^= state >> 12;
+        state ^= state << 25;
+        state ^= state >> 27;
+        let x = (state.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64;
+        lo + (hi - lo) * x
+    };
+    let inertial = |u: &mut dyn FnMut(f64, f64) -> f64, mass: f64, size: f64| {
+        let (a, b) = (u(0.2, 1.0), u(0.2, 1.0));
+        let c = u((a - b).abs() + 0.05, a + b - 0.05);
+        let k = mass * size * size / 12.0;
+        format!(
+            "<inertial><origin xyz=\"{:.4} {:.4} {:.4}\" rpy=\"{:.4} {:.4} {:.4}\"/><mass value=\"{mass:.4}\"/><inertia ixx=\"{:.6}\" ixy=\"0\" ixz=\"0\" iyy=\"{:.6}\" iyz=\"0\" izz=\"{:.6}\"/></inertial>",
+            u(-0.05, 0.05), u(-0.05, 0.05), u(0.05, 0.3) * size,
+            u(-1.0, 1.0), u(-1.0, 1.0), u(-1.0, 1.0),
+            k * a, k * b, k * c
+        )
+    };
+    let base_mass = u(20.0, 60.0);
+    let base = inertial(&mut u, base_mass, 1.0);
+    let mut parts = vec![format!("<link name=\"base\">{base}</link>")];
+    let mut parent = "base".to_string();
+    for j in 0..joints {
+        let name = format!("link{j}");
+        let mass = u(0.5, 4.0);
+        let size = u(0.3, 0.8);
+        let body = inertial(&mut u, mass, size);
+        parts.push(format!("<link name=\"{name}\">{body}</link>"));
+        let axis = [u(-1.0, 1.0), u(-1.0, 1.0), u(-1.0, 1.0)];
+        let kind = if j == joints / 2 && joints > 2 {
+            "prismatic"
+        } else {
+            "revolute"
+        };
+        let (lo, hi) = if kind == "prismatic" {
+            (-0.3, 0.3)
+        } else {
+            (-2.5, 2.5)
+        };
+        parts.push(format!(
+            "<joint name=\"j{j}\" type=\"{kind}\"><parent link=\"{parent}\"/><child link=\"{name}\"/><origin xyz=\"{:.4} {:.4} {:.4}\" rpy=\"{:.4} {:.4} {:.4}\"/><axis xyz=\"{:.4} {:.4} {:.4}\"/><limit lower=\"{lo}\" upper=\"{hi}\" effort=\"200\" velocity=\"3\"/></joint>",
+            u(-0.1, 0.1), u(-0.1, 0.1), u(0.2, 0.6),
+            u(-0.8, 0.8), u(-0.8, 0.8), u(-0.8, 0.8),
+            axis[0], axis[1], axis[2]
+        ));
+        parent = name;
+    }
+    format!(
+        "<?xml version=\"1.0\"?>\n<robot name=\"random_{seed:x}\">\n{}\n</robot>\n",
+        parts.join("\n")
+    )
+}

@@ -337,22 +337,37 @@ fn premise_of<G: GeneratedModel<N>, const N: usize>(
     let flags = |name: &str, v: &Option<Vec<f64>>| -> Result<Option<Vec<f64>>, CheckError> {
         v.as_ref().map(|v| per_coordinate(name, v, N)).transpose()
     };
-    let (t_flag, r_flag) = (flags("--t-bound", &o.t_bound)?, flags("--t-rate-bound", &o.t_rate_bound)?);
+    let (t_flag, r_flag) = (
+        flags("--t-bound", &o.t_bound)?,
+        flags("--t-rate-bound", &o.t_rate_bound)?,
+    );
     let j_flag = flags("--t-jump-bound", &o.t_jump_bound)?;
     let from_file = f.premise.clone();
     let need_estimate = (t_flag.is_none() || r_flag.is_none()) && from_file.is_none();
     let estimate = need_estimate.then(|| {
         let b = bounds::bounds(&f.gains, k);
-        let window = (0..N).map(|i| b.observer.tightest[i] + b.reaching.tightest[i]).fold(0.0, f64::max);
-        let settle = (0..N).map(|i| window + b.settling_of(bounds::Variant::Tightest)[i]).fold(0.0, f64::max);
+        let window = (0..N)
+            .map(|i| b.observer.tightest[i] + b.reaching.tightest[i])
+            .fold(0.0, f64::max);
+        let settle = (0..N)
+            .map(|i| window + b.settling_of(bounds::Variant::Tightest)[i])
+            .fold(0.0, f64::max);
         let t_end = x.scenario.duration.min(2.0 * settle + 1.0).max(window);
         premise::estimate(&G::specialized(), x, &f.gains, window, t_end)
     });
     let base = from_file
         .clone()
         .or_else(|| estimate.as_ref().map(|e| e.bounds.clone()))
-        .unwrap_or(DisturbanceBounds { t_max: vec![0.0; N], t_rate_max: vec![0.0; N], t_jump: vec![0.0; N] });
-    let base_source = if from_file.is_some() { "gain file" } else { "estimated" };
+        .unwrap_or(DisturbanceBounds {
+            t_max: vec![0.0; N],
+            t_rate_max: vec![0.0; N],
+            t_jump: vec![0.0; N],
+        });
+    let base_source = if from_file.is_some() {
+        "gain file"
+    } else {
+        "estimated"
+    };
     let source = match (&t_flag, &r_flag) {
         (Some(_), Some(_)) => "given".to_string(),
         (None, None) => base_source.to_string(),
@@ -386,10 +401,15 @@ pub fn check_experiment<G: GeneratedModel<N>, const N: usize>(
     let constraints = constraints(g, &constants);
     let premise = premise_of::<G, N>(x, f, &constants, o)?;
     let req = &x.requirement;
-    let (chain, bounds, regions) = bounds::accuracy_chain(g, &constants, &premise.bounds, &req.accuracy);
-    let budget_met = req
-        .budget
-        .map(|b| chain.coordinates.iter().map(|c| c.settling_bound <= b).collect::<Vec<_>>());
+    let (chain, bounds, regions) =
+        bounds::accuracy_chain(g, &constants, &premise.bounds, &req.accuracy);
+    let budget_met = req.budget.map(|b| {
+        chain
+            .coordinates
+            .iter()
+            .map(|c| c.settling_bound <= b)
+            .collect::<Vec<_>>()
+    });
     let mut failures: Vec<String> = constraints
         .iter()
         .filter(|c| !c.ok)
@@ -506,7 +526,10 @@ pub fn merge_requirement<const N: usize>(sc: &mut Scenario, f: &GainFile<N>) {
         req.accuracy = r.accuracy.clone().map(PerCoord::Each);
     }
     if req.torque_limit.is_none() {
-        req.torque_limit = r.torque_limit.clone().map(|t| TorqueLimitSpec::Values(PerCoord::Each(t)));
+        req.torque_limit = r
+            .torque_limit
+            .clone()
+            .map(|t| TorqueLimitSpec::Values(PerCoord::Each(t)));
     }
 }
 
@@ -538,7 +561,11 @@ pub fn check_file(
 /// The values of flag `name` for `n` coordinates: one value is repeated, `n` are kept,
 /// any other count is an error naming the flag; values must be finite and `>= 0`.
 pub fn per_coordinate(name: &str, v: &[f64], n: usize) -> Result<Vec<f64>, CheckError> {
-    if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !(x.is_finite() && **x >= 0.0)) {
+    if let Some((i, x)) = v
+        .iter()
+        .enumerate()
+        .find(|(_, x)| !(x.is_finite() && **x >= 0.0))
+    {
         return Err(CheckError::Option(format!(
             "{name}: value {} is {x}; it must be finite and >= 0",
             i + 1
@@ -587,7 +614,15 @@ pub fn render_text(r: &CheckReport) -> String {
         let _ = writeln!(s, "  {}: {} -> {}", m.location, m.printed, m.corrected);
     }
     if r.ok {
-        let _ = writeln!(s, "\nok: every constraint holds, every region meets its accuracy target{}", if r.budget_met.is_some() { " and the settling bound meets the budget" } else { "" });
+        let _ = writeln!(
+            s,
+            "\nok: every constraint holds, every region meets its accuracy target{}",
+            if r.budget_met.is_some() {
+                " and the settling bound meets the budget"
+            } else {
+                ""
+            }
+        );
     } else {
         let _ = writeln!(s, "\nNOT ok:");
         for f in &r.failures {
@@ -626,7 +661,11 @@ fn render_constraints(s: &mut String, r: &CheckReport) {
         );
     }
     for (field, _, cs) in groups.iter().filter(|g| g.2.iter().any(|c| !c.ok)) {
-        let bad: Vec<String> = cs.iter().filter(|c| !c.ok).map(|c| c.index.to_string()).collect();
+        let bad: Vec<String> = cs
+            .iter()
+            .filter(|c| !c.ok)
+            .map(|c| c.index.to_string())
+            .collect();
         let _ = writeln!(
             s,
             "\n  FAIL {}.{} (coordinates {}):\n    {}",
@@ -639,10 +678,16 @@ fn render_constraints(s: &mut String, r: &CheckReport) {
 }
 
 fn render_bounds(s: &mut String, r: &CheckReport) {
-    let _ = writeln!(s, "\nFixed-time bounds (s), per coordinate: as printed / corrected / tightest / exact T*");
+    let _ = writeln!(
+        s,
+        "\nFixed-time bounds (s), per coordinate: as printed / corrected / tightest / exact T*"
+    );
     for (name, p) in [
         ("observer T_v (A17)", &r.bounds.observer),
-        ("observer T_v on (A11)'s own V3", &r.bounds.observer_paper_system),
+        (
+            "observer T_v on (A11)'s own V3",
+            &r.bounds.observer_paper_system,
+        ),
         ("reaching T_m (33)", &r.bounds.reaching),
         ("sliding T_e1 (39)", &r.bounds.sliding_e1),
         ("sliding T_e2 (43)", &r.bounds.sliding_e2),
@@ -653,7 +698,11 @@ fn render_bounds(s: &mut String, r: &CheckReport) {
         }
     }
     let _ = writeln!(s, "  settling = {}", r.settling.definition);
-    for (n, v) in [("corrected", &r.settling.corrected), ("tightest", &r.settling.tightest), ("exact", &r.settling.exact)] {
+    for (n, v) in [
+        ("corrected", &r.settling.corrected),
+        ("tightest", &r.settling.tightest),
+        ("exact", &r.settling.exact),
+    ] {
         let _ = writeln!(s, "    {n:<10} {}", fmt_row(v));
     }
 }
@@ -678,13 +727,23 @@ fn render_chain(s: &mut String, r: &CheckReport) {
     let p = &r.premise;
     let _ = writeln!(s, "Premise ({}), on the window t >= T_v + T_m:", p.source);
     let _ = writeln!(s, "  |T|    <= {}", fmt_row(&p.bounds.t_max));
-    let _ = writeln!(s, "  |T'|   <= {}  (rate at the 10 ms time scale)", fmt_row(&p.bounds.t_rate_max));
+    let _ = writeln!(
+        s,
+        "  |T'|   <= {}  (rate at the 10 ms time scale)",
+        fmt_row(&p.bounds.t_rate_max)
+    );
     let _ = writeln!(s, "  jump   <= {}", fmt_row(&p.bounds.t_jump));
     if let Some(e) = &p.estimate {
-        let _ = writeln!(s, "  estimate: {} samples, safety factor {}; {}", e.samples, e.safety_factor, e.method);
+        let _ = writeln!(
+            s,
+            "  estimate: {} samples, safety factor {}; {}",
+            e.samples, e.safety_factor, e.method
+        );
     }
     let c = &r.chain;
-    let col = |f: &dyn Fn(&bounds::ChainCoordinate) -> f64| -> Vec<f64> { c.coordinates.iter().map(f).collect() };
+    let col = |f: &dyn Fn(&bounds::ChainCoordinate) -> f64| -> Vec<f64> {
+        c.coordinates.iter().map(f).collect()
+    };
     let _ = writeln!(s, "Settling to the accuracy target: {}", c.definition);
     for (label, v) in [
         ("window start t_w (s)", col(&|x| x.window_start)),

@@ -451,7 +451,11 @@ pub fn parse_file<const N: usize>(
             slot_mut(&mut g, idx).copy_from_slice(&values);
         }
     }
-    let opt = Optional { table: &table, file, model };
+    let opt = Optional {
+        table: &table,
+        file,
+        model,
+    };
     Ok(GainFile {
         gains: g,
         constants: opt.constants()?,
@@ -468,7 +472,11 @@ struct Optional<'a> {
 }
 
 impl Optional<'_> {
-    fn section(&self, name: &'static str, keys: &[&'static str]) -> Result<Option<&toml::Table>, GainFileError> {
+    fn section(
+        &self,
+        name: &'static str,
+        keys: &[&'static str],
+    ) -> Result<Option<&toml::Table>, GainFileError> {
         let Some(sec) = self.table.get(name).and_then(|v| v.as_table()) else {
             return Ok(None);
         };
@@ -485,8 +493,15 @@ impl Optional<'_> {
     }
 
     /// `key` of `sec` as one number per coordinate (`None` if absent).
-    fn values<const N: usize>(&self, sec: &toml::Table, section: &'static str, key: &'static str) -> Result<Option<Vec<f64>>, GainFileError> {
-        let Some(v) = sec.get(key) else { return Ok(None) };
+    fn values<const N: usize>(
+        &self,
+        sec: &toml::Table,
+        section: &'static str,
+        key: &'static str,
+    ) -> Result<Option<Vec<f64>>, GainFileError> {
+        let Some(v) = sec.get(key) else {
+            return Ok(None);
+        };
         let wrong_type = || GainFileError::WrongType {
             file: self.file.into(),
             section,
@@ -507,22 +522,39 @@ impl Optional<'_> {
                         dof: N,
                     });
                 }
-                a.iter().map(number).collect::<Option<_>>().ok_or_else(wrong_type)?
+                a.iter()
+                    .map(number)
+                    .collect::<Option<_>>()
+                    .ok_or_else(wrong_type)?
             }
             other => vec![number(other).ok_or_else(wrong_type)?; N],
         };
         if let Some((index, &value)) = values.iter().enumerate().find(|(_, x)| !x.is_finite()) {
-            return Err(GainFileError::NonFinite { file: self.file.into(), section, field: key, index, value });
+            return Err(GainFileError::NonFinite {
+                file: self.file.into(),
+                section,
+                field: key,
+                index,
+                value,
+            });
         }
         if let Some((index, &value)) = values.iter().enumerate().find(|(_, x)| **x < 0.0) {
-            return Err(GainFileError::Negative { file: self.file.into(), section, field: key, index, value });
+            return Err(GainFileError::Negative {
+                file: self.file.into(),
+                section,
+                field: key,
+                index,
+                value,
+            });
         }
         Ok(Some(values))
     }
 
     fn constants(&self) -> Result<Option<ProofConstants>, GainFileError> {
         const KEYS: [&str; 3] = ["gamma0", "rho_v", "eta_s"];
-        let Some(sec) = self.section("constants", &KEYS)? else { return Ok(None) };
+        let Some(sec) = self.section("constants", &KEYS)? else {
+            return Ok(None);
+        };
         let mut k = ProofConstants::default();
         for key in KEYS {
             if let Some(v) = self.values::<1>(sec, "constants", key)? {
@@ -537,7 +569,9 @@ impl Optional<'_> {
     }
 
     fn premise<const N: usize>(&self) -> Result<Option<DisturbanceBounds>, GainFileError> {
-        let Some(sec) = self.section("premise", &["t_max", "t_rate_max", "t_jump"])? else { return Ok(None) };
+        let Some(sec) = self.section("premise", &["t_max", "t_rate_max", "t_jump"])? else {
+            return Ok(None);
+        };
         let missing = |field: &'static str| GainFileError::MissingField {
             file: self.file.into(),
             section: "premise",
@@ -545,18 +579,27 @@ impl Optional<'_> {
             doc: "disturbance bound of the premise",
         };
         Ok(Some(DisturbanceBounds {
-            t_max: self.values::<N>(sec, "premise", "t_max")?.ok_or_else(|| missing("t_max"))?,
-            t_rate_max: self.values::<N>(sec, "premise", "t_rate_max")?.ok_or_else(|| missing("t_rate_max"))?,
-            t_jump: self.values::<N>(sec, "premise", "t_jump")?.unwrap_or_else(|| vec![0.0; N]),
+            t_max: self
+                .values::<N>(sec, "premise", "t_max")?
+                .ok_or_else(|| missing("t_max"))?,
+            t_rate_max: self
+                .values::<N>(sec, "premise", "t_rate_max")?
+                .ok_or_else(|| missing("t_rate_max"))?,
+            t_jump: self
+                .values::<N>(sec, "premise", "t_jump")?
+                .unwrap_or_else(|| vec![0.0; N]),
         }))
     }
 
     fn requirement<const N: usize>(&self) -> Result<Option<RequirementRecord>, GainFileError> {
-        let Some(sec) = self.section("requirement", &["budget", "accuracy", "torque_limit"])? else {
+        let Some(sec) = self.section("requirement", &["budget", "accuracy", "torque_limit"])?
+        else {
             return Ok(None);
         };
         Ok(Some(RequirementRecord {
-            budget: self.values::<1>(sec, "requirement", "budget")?.map(|v| v[0]),
+            budget: self
+                .values::<1>(sec, "requirement", "budget")?
+                .map(|v| v[0]),
             accuracy: self.values::<N>(sec, "requirement", "accuracy")?,
             torque_limit: self.values::<N>(sec, "requirement", "torque_limit")?,
         }))
@@ -676,20 +719,31 @@ fn fmt_values(v: &[f64]) -> String {
 pub fn file_to_toml<const N: usize>(f: &GainFile<N>, header: &[String]) -> String {
     let mut s = to_toml(&f.gains, header);
     if let Some(k) = &f.constants {
-        let _ = writeln!(s, "\n[constants]  # proof constants of the bounds: (27)-(29), (A12)-(A14), (42)-(43)");
+        let _ = writeln!(
+            s,
+            "\n[constants]  # proof constants of the bounds: (27)-(29), (A12)-(A14), (42)-(43)"
+        );
         for (key, v) in [("gamma0", k.gamma0), ("rho_v", k.rho_v), ("eta_s", k.eta_s)] {
             let _ = writeln!(s, "{key} = {}", fmt_number(v));
         }
     }
     if let Some(p) = &f.premise {
         let _ = writeln!(s, "\n[premise]  # on t >= T_v + T_m: |T_i| <= t_max_i; at the 10 ms time scale T_i changes at most at rate t_rate_max_i and jumps at most t_jump_i (Assumptions 1-2)");
-        let _ = writeln!(s, "t_max = {}\nt_rate_max = {}", fmt_values(&p.t_max), fmt_values(&p.t_rate_max));
+        let _ = writeln!(
+            s,
+            "t_max = {}\nt_rate_max = {}",
+            fmt_values(&p.t_max),
+            fmt_values(&p.t_rate_max)
+        );
         if !p.t_jump.is_empty() {
             let _ = writeln!(s, "t_jump = {}", fmt_values(&p.t_jump));
         }
     }
     if let Some(r) = &f.requirement {
-        let _ = writeln!(s, "\n[requirement]  # what these gains were synthesised for");
+        let _ = writeln!(
+            s,
+            "\n[requirement]  # what these gains were synthesised for"
+        );
         if let Some(b) = r.budget {
             let _ = writeln!(s, "budget = {}", fmt_number(b));
         }
@@ -745,17 +799,39 @@ mod tests {
     fn optional_sections_round_trip_and_are_checked() {
         let f = GainFile::<3> {
             gains: PaperGains::paper_table2(),
-            constants: Some(ProofConstants { gamma0: 0.3, rho_v: 0.7, eta_s: 0.6 }),
-            premise: Some(DisturbanceBounds { t_max: vec![1.0, 2.0, 3.0], t_rate_max: vec![0.5; 3], t_jump: vec![0.01; 3] }),
-            requirement: Some(RequirementRecord { budget: Some(3.0), accuracy: Some(vec![1e-3; 3]), torque_limit: None }),
+            constants: Some(ProofConstants {
+                gamma0: 0.3,
+                rho_v: 0.7,
+                eta_s: 0.6,
+            }),
+            premise: Some(DisturbanceBounds {
+                t_max: vec![1.0, 2.0, 3.0],
+                t_rate_max: vec![0.5; 3],
+                t_jump: vec![0.01; 3],
+            }),
+            requirement: Some(RequirementRecord {
+                budget: Some(3.0),
+                accuracy: Some(vec![1e-3; 3]),
+                torque_limit: None,
+            }),
         };
         let text = file_to_toml(&f, &[]);
         assert_eq!(parse_file::<3>(&text, "x", "m").unwrap(), f);
         let bad = text.replace("t_rate_max = 0.5", "t_rate_max = [0.5, 0.5]");
-        let e = parse_file::<3>(&bad, "g.toml", "m").unwrap_err().to_string();
-        assert!(e.contains("g.toml") && e.contains("[premise]") && e.contains("t_rate_max") && e.contains("has 2 values"), "{e}");
+        let e = parse_file::<3>(&bad, "g.toml", "m")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("g.toml")
+                && e.contains("[premise]")
+                && e.contains("t_rate_max")
+                && e.contains("has 2 values"),
+            "{e}"
+        );
         let bad = text.replace("gamma0 = 0.3", "gamma = 0.3");
-        let e = parse_file::<3>(&bad, "g.toml", "m").unwrap_err().to_string();
+        let e = parse_file::<3>(&bad, "g.toml", "m")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("[constants] unknown field `gamma`"), "{e}");
     }
 

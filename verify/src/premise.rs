@@ -31,8 +31,8 @@
 //! then raises the bounds to the measured values times [`crate::synth::MEASURED_MARGIN`].
 
 use crate::bounds::{DisturbanceBounds, PREMISE_TIME_SCALE};
-use crate::sim::RateMeter;
 use crate::scenario::{Experiment, Requirement};
+use crate::sim::RateMeter;
 use fxt_control::paper::PaperGains;
 use fxt_control::{ArctanReachingLaw, Dynamics, Harmonic, NftsmSurface};
 use serde::Serialize;
@@ -112,15 +112,18 @@ impl<const N: usize> Maxima<N> {
                 meters[i].push(t, tv[i]);
             }
         }
-        for i in 0..N {
-            self.rate_max[i] = self.rate_max[i].max(meters[i].rate);
-            self.jump_max[i] = self.jump_max[i].max(meters[i].jump);
+        for (i, m) in meters.iter().enumerate() {
+            self.rate_max[i] = self.rate_max[i].max(m.rate);
+            self.jump_max[i] = self.jump_max[i].max(m.jump);
         }
     }
 }
 
 /// The initial errors and rates the transient part starts from.
-fn initial_points<const N: usize>(req: &Requirement, qd_ref0: &[f64; N]) -> Vec<([f64; N], [f64; N])> {
+fn initial_points<const N: usize>(
+    req: &Requirement,
+    qd_ref0: &[f64; N],
+) -> Vec<([f64; N], [f64; N])> {
     let lo: [f64; N] = core::array::from_fn(|i| req.initial_error[i][0]);
     let hi: [f64; N] = core::array::from_fn(|i| req.initial_error[i][1]);
     let v = |sign: f64| -> [f64; N] {
@@ -199,11 +202,18 @@ pub fn estimate<M: Dynamics<N>, const N: usize>(
         })
         .collect();
     // The reference, over one period of the slowest signal.
-    let w_min = [x.reference.omega, x.disturbance.omega * req.disturbance_frequency[0]]
-        .into_iter()
-        .filter(|w| *w > 0.0)
-        .fold(f64::INFINITY, f64::min);
-    let period = if w_min.is_finite() { std::f64::consts::TAU / w_min } else { 1.0 };
+    let w_min = [
+        x.reference.omega,
+        x.disturbance.omega * req.disturbance_frequency[0],
+    ]
+    .into_iter()
+    .filter(|w| *w > 0.0)
+    .fold(f64::INFINITY, f64::min);
+    let period = if w_min.is_finite() {
+        std::f64::consts::TAU / w_min
+    } else {
+        1.0
+    };
     let n_ref = 4000;
     for (f, d) in &classes {
         let motion = (0..=n_ref).map(|k| {
@@ -214,8 +224,10 @@ pub fn estimate<M: Dynamics<N>, const N: usize>(
         m.add_motion(model, *f, d, motion);
     }
     // The transient of the ideal closed loop.
-    let (Ok(surface), Ok(law)) = (NftsmSurface::new(g.surface), ArctanReachingLaw::new(g.reaching))
-    else {
+    let (Ok(surface), Ok(law)) = (
+        NftsmSurface::new(g.surface),
+        ArctanReachingLaw::new(g.reaching),
+    ) else {
         return finish(m, window_start);
     };
     let ideal = IdealLoop {

@@ -10,7 +10,6 @@
 //! Acceptance (issue 4): with Table 2 gains, the Case 1 and Case 3 mean tracking errors and
 //! the Case 1 mean estimation errors are within ±25 % of the paper's values.
 
-use crate::plot;
 use crate::scenario::{self, RunError, Scenario, ScenarioRun};
 use crate::sim::Metrics;
 use fxt_control::paper::PaperGains;
@@ -18,7 +17,6 @@ use fxt_control::NftsmSurface;
 use rayon::prelude::*;
 use serde_json::{json, Value};
 use std::collections::BTreeMap;
-use std::path::PathBuf;
 
 /// The shipped scenarios the cases are built from: `(id, TOML)`.
 pub const RUNS: &[(&str, &str)] = &[
@@ -300,26 +298,6 @@ pub const ACCEPTANCE: &[(&str, &str)] = &[
 
 /// Tolerance of the acceptance checks (relative).
 pub const ACCEPTANCE_TOLERANCE: f64 = 0.25;
-
-/// Arguments of `verify reproduce`.
-#[derive(Clone, Debug, Default, clap::Args)]
-pub struct ReproduceArgs {
-    /// Only this case (1–4).
-    #[arg(long, value_parser = clap::value_parser!(u8).range(1..=4))]
-    pub case: Option<u8>,
-    /// Print JSON.
-    #[arg(long)]
-    pub json: bool,
-    /// Override a field of every run's scenario (e.g. `--set simulation.mode=sampled`).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<String>,
-    /// Also write each run's CSV and figures under this directory.
-    #[arg(long)]
-    pub out: Option<PathBuf>,
-    /// Run the simulations one after another (default: in parallel).
-    #[arg(long)]
-    pub sequential: bool,
-}
 
 /// The scenario of run `id` with `sets` applied.
 pub fn scenario(id: &str, sets: &[String]) -> Result<Scenario, RunError> {
@@ -698,44 +676,4 @@ impl Reproduction {
         ));
         s
     }
-}
-
-/// `verify reproduce`.
-pub fn reproduce_command(args: &ReproduceArgs) -> Result<(), RunError> {
-    let rep = reproduce(args.case, &args.set, args.out.is_some(), !args.sequential)?;
-    if let Some(dir) = &args.out {
-        for (id, run) in &rep.runs {
-            let Some(series) = &run.series else { continue };
-            let d = dir.join(id);
-            let io = |e: std::io::Error| RunError::Output {
-                path: d.display().to_string(),
-                message: e.to_string(),
-            };
-            std::fs::create_dir_all(&d).map_err(io)?;
-            let f = std::fs::File::create(d.join(format!("{id}.csv"))).map_err(io)?;
-            series.write_csv(std::io::BufWriter::new(f)).map_err(io)?;
-            plot::figures(series, &d, id, &format!("{id} ({})", run.controller)).map_err(|e| {
-                RunError::Output {
-                    path: e.file.clone(),
-                    message: e.message,
-                }
-            })?;
-        }
-    }
-    if args.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&rep.to_json()).unwrap_or_default()
-        );
-    } else {
-        print!("{}", rep.to_text());
-        if let Some(dir) = &args.out {
-            println!(
-                "CSV and figures of each run under {} ({})",
-                dir.display(),
-                plot::font_status()
-            );
-        }
-    }
-    Ok(())
 }

@@ -1,14 +1,31 @@
-//! `verify certify` / `verify merge`: deterministic sweeps, shards that merge into the
-//! same certificate, Table 2 failing on its B1 condition, and atomic writes.
+//! `verify certify` / `verify merge`: deterministic samples from the requirement's
+//! classes, shards that merge into the same certificate, Table 2 failing on its B1
+//! condition and its accuracy, the premise check, and atomic writes.
 
 use fxt_verify::certify::{self, SweepOptions};
+use fxt_verify::check::{self, CheckOptions};
+use fxt_verify::scenario::{Experiment, Scenario};
 use std::path::PathBuf;
+
+fn table2() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("gains/paper_table2.toml")
+}
+
+/// The paper robot's default scenario, 4 s runs at dt = 5e-4, the main job's requirement.
+fn quick_scenario() -> (Scenario, String) {
+    let sets = [
+        "duration=4.0",
+        "simulation.dt=5e-4",
+        "requirement.budget=3.0",
+        "requirement.accuracy=1e-3",
+    ]
+    .map(String::from);
+    check::scenario_for("paper_robot", None, &sets).unwrap()
+}
 
 fn quick() -> SweepOptions {
     SweepOptions {
         samples: 4,
-        duration: 4.0,
-        dt: 5e-4,
         ..SweepOptions::default()
     }
 }
@@ -20,35 +37,82 @@ fn tmp(name: &str) -> PathBuf {
 }
 
 #[test]
-fn samples_are_deterministic_and_cover_the_box() {
-    let o = SweepOptions::default();
-    assert_eq!(certify::sample(&o, 3, 5), certify::sample(&o, 3, 5));
-    assert_ne!(certify::sample(&o, 3, 5), certify::sample(&o, 3, 6));
+fn samples_are_deterministic_and_cover_the_classes() {
+    use fxt_generated::paper_robot::Generated;
+    let (sc, label) = quick_scenario();
+    let x = Experiment::<3>::new::<Generated>(&sc, &label).unwrap();
+    let req = &x.requirement;
+    // Joints have URDF limits ±3.14159 around q_d(0) = [0.3, −0.3, −0.3]; the base a ±1 rad box.
     assert_eq!(
-        certify::sample(&o, 3, 0).e0,
-        vec![-0.3, 0.3, 0.3],
-        "sample 0 is Case 1"
+        req.initial_error_source,
+        ["box", "URDF limits", "URDF limits"]
     );
-    assert_eq!(
-        certify::sample(&o, 3, 1).e0,
-        vec![-10.0, 10.0, -10.0],
-        "sample 1 is the far corner"
+    assert_eq!(req.initial_error[0], [-1.0, 1.0]);
+    // The URDF writes the limits as 3.14159, not π.
+    let urdf_limit = fxt_generated::paper_robot::COORDINATE_INFO[1]
+        .limits
+        .unwrap()
+        .0;
+    assert!((req.initial_error[1][0] - (urdf_limit + 0.3)).abs() < 1e-12);
+    assert_eq!(certify::sample(&x, 1, 5), certify::sample(&x, 1, 5));
+    assert_ne!(certify::sample(&x, 1, 5), certify::sample(&x, 1, 6));
+    assert_ne!(
+        certify::sample(&x, 1, 5),
+        certify::sample(&x, 2, 5),
+        "the seed matters"
     );
-    for k in 2..50 {
-        let s = certify::sample(&o, 3, k);
-        assert!(s.e0.iter().all(|e| e.abs() <= o.e0_max));
-        assert!((0.7..=1.0).contains(&s.nominal_ratio));
+    let s0 = certify::sample(&x, 1, 0);
+    for (a, b) in s0.e0.iter().zip([-0.3, 0.3, 0.3]) {
+        assert!(
+            (a - b).abs() < 1e-12,
+            "sample 0 is the scenario (Case 1): {:?}",
+            s0.e0
+        );
+    }
+    let (c1, c2) = (certify::sample(&x, 1, 1), certify::sample(&x, 1, 2));
+    for i in 0..3 {
+        let lim = req.initial_error[i];
+        assert!(
+            c1.e0[i] == lim[0] || c1.e0[i] == lim[1],
+            "sample 1 is a corner"
+        );
+        assert_eq!(
+            c1.e0[i] + c2.e0[i],
+            lim[0] + lim[1],
+            "samples 1 and 2 are opposite corners"
+        );
+    }
+    for k in 3..60 {
+        let s = certify::sample(&x, 1, k);
+        for i in 0..3 {
+            assert!(s.e0[i] >= req.initial_error[i][0] && s.e0[i] <= req.initial_error[i][1]);
+            assert!(s.qd0[i].abs() <= req.initial_velocity[i]);
+        }
+        assert!((0.7..=1.0).contains(&s.nominal_factor));
         assert!((0.5..=1.5).contains(&s.disturbance_amplitude));
+        assert!((0.5..=2.0).contains(&s.disturbance_frequency));
     }
 }
 
 #[test]
-fn table2_certificate_fails_on_the_b1_condition_and_shards_merge() {
-    let gains = certify::default_gains();
-    let whole = certify::certify("paper_robot", &gains, &quick()).unwrap();
-    assert!(!whole.ok, "Table 2 violates B1 < 2(g2−1)/π");
+fn table2_certificate_fails_and_shards_merge() {
+    let (sc, label) = quick_scenario();
+    let o = CheckOptions::default();
+    let whole = certify::certify(&sc, &label, &table2(), &quick(), &o).unwrap();
+    assert!(
+        !whole.ok,
+        "Table 2 violates B1 < 2(g2−1)/π and misses 1e-3 within 3 s"
+    );
     assert!(!whole.constraints_ok);
     assert!(whole.violated_constraints.iter().any(|c| c.contains("B1")));
+    assert!(
+        whole
+            .failures
+            .iter()
+            .any(|f| f.contains("misses the accuracy target")),
+        "{:?}",
+        whole.failures
+    );
     assert_eq!(whole.runs.len(), 4);
     assert_eq!(
         whole.failed_runs,
@@ -61,16 +125,18 @@ fn table2_certificate_fails_on_the_b1_condition_and_shards_merge() {
         fxt_generated::paper_robot::SOURCE_SHA256
     );
     assert_eq!(whole.gains_sha256.len(), 64);
-    // Every run tracks: Case 1 settles (|e| ≤ 1e-3) inside the 4 s run (the paper: 2.8–3.5 s).
-    let s0 = whole.runs[0].settling_time.as_ref().unwrap();
+    // Case 1 (sample 0) gets within 1e-3 inside the 4 s run (the paper: 2.8–3.5 s).
+    let s0 = &whole.runs[0].probe.as_ref().unwrap().settling_time;
     assert!(s0.iter().all(|t| *t > 0.5 && *t < 3.9), "{s0:?}");
 
     let dir = tmp("shards");
     let mut files = Vec::new();
     for i in 0..2 {
-        let mut o = quick();
-        o.shard = (i, 2);
-        let c = certify::certify("paper_robot", &gains, &o).unwrap();
+        let sweep = SweepOptions {
+            shard: (i, 2),
+            ..quick()
+        };
+        let c = certify::certify(&sc, &label, &table2(), &sweep, &o).unwrap();
         assert_eq!(c.runs.len(), 2);
         let f = dir.join(format!("shard{i}.json"));
         certify::write_atomic(&f, &c).unwrap();
@@ -82,36 +148,76 @@ fn table2_certificate_fails_on_the_b1_condition_and_shards_merge() {
         "merged shards equal the single run"
     );
     assert_eq!(merged.measured, whole.measured);
-    assert_eq!(merged.ok, whole.ok);
+    assert_eq!((merged.ok, &merged.failures), (whole.ok, &whole.failures));
     // Atomic write: no temporary file left behind.
-    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+    let leftovers = std::fs::read_dir(&dir)
         .unwrap()
         .filter_map(|e| e.ok())
         .filter(|e| e.file_name().to_string_lossy().contains(".tmp"))
-        .collect();
-    assert!(leftovers.is_empty());
+        .count();
+    assert_eq!(leftovers, 0);
     // An incomplete set of shards is refused.
-    assert!(certify::merge(&files[..1])
-        .unwrap_err()
-        .to_string()
-        .contains("2 of the sweep's 4 samples"));
+    let e = certify::merge(&files[..1]).unwrap_err().to_string();
+    assert!(e.contains("2 of the sweep's 4 samples"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
+fn a_premise_below_the_runs_fails_as_the_premise_not_as_a_bound() {
+    // The shipped 3 s gains with a premise far below the runs' (their window starts at
+    // about 2.2 s, inside the 4 s runs): the certificate says the premise failed
+    // (assumptions_hold = false), besides whatever else fails.
+    let (sc, label) = quick_scenario();
+    let tiny = CheckOptions {
+        t_rate_bound: Some(vec![1e-3]),
+        t_jump_bound: Some(vec![1e-6]),
+        ..CheckOptions::default()
+    };
+    let gains = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("gains/synthesized_3s.toml");
+    let c = certify::certify(&sc, &label, &gains, &quick(), &tiny).unwrap();
+    assert!(!c.assumptions_hold && !c.assumptions.hold);
+    assert!(c.assumptions.worst_ratio > 1.0 && c.assumptions.worst_run.is_some());
+    assert!(
+        c.failures.iter().any(|f| f.starts_with("premise failed")),
+        "{:?}",
+        c.failures
+    );
+    // Table 2's window starts after the 4 s runs end: that is a failure of its own.
+    let c = certify::certify(&sc, &label, &table2(), &quick(), &tiny).unwrap();
+    assert!(
+        c.failures.iter().any(|f| f.contains("end before")),
+        "{:?}",
+        c.failures
+    );
+}
+
+#[test]
 fn bad_options_are_errors() {
-    let gains = certify::default_gains();
-    let mut o = quick();
-    o.shard = (2, 2);
-    assert!(certify::certify("paper_robot", &gains, &o)
+    let (sc, label) = quick_scenario();
+    let o = CheckOptions::default();
+    let bad_shard = SweepOptions {
+        shard: (2, 2),
+        ..quick()
+    };
+    let e = certify::certify(&sc, &label, &table2(), &bad_shard, &o)
         .unwrap_err()
-        .to_string()
-        .contains("shard"));
-    let mut o = quick();
-    o.dt = f64::NAN;
-    assert!(certify::certify("paper_robot", &gains, &o).is_err());
-    assert!(certify::certify("nope", &gains, &quick())
+        .to_string();
+    assert!(e.contains("shard"), "{e}");
+    let none = SweepOptions {
+        samples: 0,
+        ..quick()
+    };
+    assert!(certify::certify(&sc, &label, &table2(), &none, &o).is_err());
+    let mut other = sc.clone();
+    other.controller.law = fxt_verify::scenario::LawKind::Ftc;
+    let e = certify::certify(&other, &label, &table2(), &quick(), &o)
         .unwrap_err()
-        .to_string()
-        .contains("unknown model"));
+        .to_string();
+    assert!(e.contains("FASMDOB-NFTSMC"), "{e}");
+    let mut nope = sc.clone();
+    nope.model = "nope".into();
+    let e = certify::certify(&nope, &label, &table2(), &quick(), &o)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("unknown model"), "{e}");
 }

@@ -1,9 +1,10 @@
 //! `verify check`: constraints (Table 2 fails exactly the B1 bound and its consequence),
-//! bounds (printed / corrected / exact), regions, and the JSON shape.
+//! bounds (printed / corrected / tightest / exact), the premise, the accuracy chain, and
+//! the JSON shape.
 
 use fxt_control::paper::PaperGains;
-use fxt_verify::bounds::{self, DisturbanceBounds, ProofConstants};
-use fxt_verify::check::{self, CheckOptions};
+use fxt_verify::bounds::{self, ProofConstants};
+use fxt_verify::check::{self, CheckOptions, CheckReport};
 use std::path::Path;
 use std::process::Command;
 
@@ -11,20 +12,25 @@ fn table2_path() -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("gains/paper_table2.toml")
 }
 
-/// Fixed disturbance bounds keep these tests fast and independent of the estimate.
+/// A given premise keeps these tests fast and independent of the estimate.
 fn options() -> CheckOptions {
     CheckOptions {
-        disturbance: Some(DisturbanceBounds {
-            t_max: vec![10.0],
-            t_rate_max: vec![2.0],
-        }),
+        t_bound: Some(vec![10.0]),
+        t_rate_bound: Some(vec![2.0]),
+        t_jump_bound: Some(vec![0.0]),
         ..CheckOptions::default()
     }
 }
 
+fn check_table2(sets: &[&str], o: &CheckOptions) -> CheckReport {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    let (sc, label) = check::scenario_for("paper_robot", None, &sets).unwrap();
+    check::check_file(&sc, &label, &table2_path(), o).unwrap()
+}
+
 #[test]
 fn table2_fails_exactly_the_b1_bound_and_its_consequence() {
-    let r = check::check_file("paper_robot", &table2_path(), &options()).unwrap();
+    let r = check_table2(&["requirement.accuracy=0.05"], &options());
     assert!(!r.ok);
     let failed: Vec<(&str, &str, usize)> = r
         .constraints
@@ -102,17 +108,25 @@ fn table2_with_b1_inside_the_bound_passes_everything() {
 }
 
 #[test]
-fn table2_bounds_printed_negative_corrected_dominate_exact() {
+fn table2_bounds_as_printed_corrected_tightest_exact() {
     let b = bounds::bounds(&PaperGains::paper_table2(), &ProofConstants::default());
     for i in 0..3 {
         assert!(b.observer.as_printed[i] < 0.0);
         assert!(b.reaching.as_printed[i] < 0.0);
         assert!(b.sliding_e2.as_printed[i] < 0.0);
-        for p in [&b.observer, &b.reaching, &b.sliding_e1, &b.sliding_e2] {
-            assert!(p.corrected[i] >= p.exact[i] && p.exact[i] > 0.0);
+        for p in [
+            &b.observer,
+            &b.observer_paper_system,
+            &b.reaching,
+            &b.sliding_e1,
+            &b.sliding_e2,
+        ] {
+            assert!(
+                p.corrected[i] >= p.tightest[i] && p.tightest[i] >= p.exact[i] && p.exact[i] > 0.0
+            );
         }
     }
-    // Values in BOUNDS.md (coordinate 0).
+    // docs/bounds.md values (coordinate 0).
     let close = |a: f64, b: f64| (a - b).abs() < 5e-5 * b;
     assert!(
         close(b.observer.corrected[0], 22.45031),
@@ -120,16 +134,26 @@ fn table2_bounds_printed_negative_corrected_dominate_exact() {
         b.observer.corrected[0]
     );
     assert!(
-        close(b.reaching.corrected[0], 16.76328),
+        close(b.reaching.corrected[0], 11.98419),
         "{}",
         b.reaching.corrected[0]
+    );
+    assert!(
+        close(b.reaching.corrected[1], 5.99210),
+        "{}",
+        b.reaching.corrected[1]
     );
     assert!(close(b.sliding_e1.corrected[0], 7.15344));
     assert!(close(b.sliding_e2.corrected[0], 16.72746));
     assert!(
-        close(b.observer.exact[0], 3.96915),
+        close(b.observer_paper_system.exact[0], 3.96915),
         "{}",
-        b.observer.exact[0]
+        b.observer_paper_system.exact[0]
+    );
+    assert!(
+        close(b.observer_paper_system.tightest[0], 4.05962),
+        "{}",
+        b.observer_paper_system.tightest[0]
     );
     assert!(
         close(b.reaching.exact[0], 8.37543),
@@ -139,31 +163,58 @@ fn table2_bounds_printed_negative_corrected_dominate_exact() {
 }
 
 #[test]
-fn lumped_disturbance_estimate_is_positive_and_reported() {
-    let opts = CheckOptions {
-        estimate: check::EstimateOptions {
-            dt: 0.5,
-            ..Default::default()
-        },
-        ..CheckOptions::default()
-    };
-    let r = check::check_file("paper_robot", &table2_path(), &opts).unwrap();
-    assert_eq!(r.disturbance.source, "estimated");
-    let e = r.disturbance.estimate.as_ref().unwrap();
+fn the_premise_estimate_covers_the_window_and_feeds_the_chain() {
+    let r = check_table2(&["duration=10"], &CheckOptions::default());
+    assert_eq!(r.premise.source, "estimated");
+    let e = r.premise.estimate.as_ref().unwrap();
     assert!(e.samples > 1000);
     assert!(e.method.contains("not a proof"));
+    assert_eq!(e.safety_factor, fxt_verify::premise::SAFETY_FACTOR);
     for i in 0..3 {
-        let (t, rt) = (
-            r.disturbance.bounds.t_max[i],
-            r.disturbance.bounds.t_rate_max[i],
-        );
+        let b = &r.premise.bounds;
         assert!(
-            t > 0.0 && t.is_finite() && rt > 0.0 && rt.is_finite(),
-            "{t} {rt}"
+            b.t_max[i] > 0.0 && b.t_rate_max[i] > 0.0 && b.t_jump[i] > 0.0,
+            "{b:?}"
         );
-        assert!(r.regions.observer_sigma[i] > 0.0 && r.regions.reaching_s[i] > 0.0);
-        assert!(r.regions.sliding_e[i] <= 0.05 + 1e-15);
+        assert_eq!(b.t_rate_max[i], e.sampled.t_rate_max[i] * e.safety_factor);
+        let c = &r.chain.coordinates[i];
+        // The window starts after T_v + T_m and the settling bound adds T_v + T_m + T_e.
+        assert!((c.window_start - c.observer_time[0] - c.reaching_time[0]).abs() < 1e-12);
+        assert!(
+            (c.settling_bound
+                - c.window_start
+                - c.observer_time[0]
+                - c.reaching_time[0]
+                - c.sliding_time[0])
+                .abs()
+                < 1e-9
+        );
+        assert!(c.settling_bound_exact < c.settling_bound);
+        // Regions chain: the reaching region is (34) with Pi = |s| observer_sigma.
+        assert!(c.observer_region > 0.0 && c.reaching_region > 0.0 && c.sliding_region > 0.0);
     }
+    // Table 2 misses 1e-3 (its B1 gives e* = 5.1e-5, but the chain's regions are larger).
+    assert!(
+        !r.ok && r.failures.iter().any(|f| f.contains("accuracy target")),
+        "{:?}",
+        r.failures
+    );
+}
+
+#[test]
+fn a_budget_below_the_settling_bound_fails_and_is_named() {
+    let r = check_table2(
+        &["requirement.budget=5", "requirement.accuracy=0.05"],
+        &options(),
+    );
+    assert_eq!(r.budget_met.as_ref().map(|v| v.len()), Some(3));
+    assert!(
+        r.failures
+            .iter()
+            .any(|f| f.contains("exceeds the budget 5 s")),
+        "{:?}",
+        r.failures
+    );
 }
 
 fn run(args: &[&str]) -> std::process::Output {
@@ -187,6 +238,8 @@ fn cli_json_has_the_documented_shape() {
         "10",
         "--t-rate-bound",
         "2,2,2",
+        "--t-jump-bound",
+        "0",
     ]);
     // Table 2 fails a constraint: non-zero exit, JSON still printed.
     assert!(!out.status.success());
@@ -202,8 +255,14 @@ fn cli_json_has_the_documented_shape() {
                 && c["detail"].is_string()
         );
     }
-    for phase in ["observer", "reaching", "sliding_e1", "sliding_e2"] {
-        for kind in ["as_printed", "corrected", "exact"] {
+    for phase in [
+        "observer",
+        "observer_paper_system",
+        "reaching",
+        "sliding_e1",
+        "sliding_e2",
+    ] {
+        for kind in ["as_printed", "corrected", "tightest", "exact"] {
             let a = v["bounds"][phase][kind]
                 .as_array()
                 .unwrap_or_else(|| panic!("{phase}.{kind}"));
@@ -211,9 +270,19 @@ fn cli_json_has_the_documented_shape() {
             assert!(a.iter().all(|x| x.is_number()));
         }
     }
-    assert_eq!(v["disturbance"]["source"], "given");
-    assert!(v["regions"]["observer_sigma"].as_array().unwrap().len() == 3);
-    assert!(String::from_utf8_lossy(&out.stderr).contains("6 constraint(s) violated"));
+    assert_eq!(v["premise"]["source"], "given");
+    assert_eq!(v["regions"]["observer_sigma"].as_array().unwrap().len(), 3);
+    assert_eq!(v["chain"]["coordinates"].as_array().unwrap().len(), 3);
+    assert!(v["chain"]["coordinates"][0]["settling_bound"].is_number());
+    let failures = v["failures"].as_array().unwrap();
+    assert_eq!(
+        failures
+            .iter()
+            .filter(|f| f.as_str().unwrap().starts_with("constraint"))
+            .count(),
+        6
+    );
+    assert!(String::from_utf8_lossy(&out.stderr).contains("failure(s)"));
 }
 
 #[test]
@@ -243,7 +312,7 @@ fn cli_negative_flag_values_get_range_errors() {
     for (args, want) in [
         (
             &["--t-bound", "-1,2,3"][..],
-            "--t-bound: value 1 is -1; disturbance bounds must be finite and >= 0",
+            "--t-bound: value 1 is -1; it must be finite and >= 0",
         ),
         (
             &["--t-rate-bound", "2,-0.5,1"][..],
@@ -254,9 +323,10 @@ fn cli_negative_flag_values_get_range_errors() {
             "--t-rate-bound has 2 values; the model has 3 coordinates",
         ),
         (
-            &["--nominal-factor", "-2"][..],
-            "--nominal-factor -2 must be in (0, 1]",
+            &["--set", "uncertainty.nominal_factor_range=[-1.0, 1.0]"][..],
+            "uncertainty.nominal_factor_range = [-1, 1]: must be [lo, hi] with 0 < lo <= hi",
         ),
+        (&["--gamma0", "-0.5"][..], "--gamma0 -0.5: 0 < gamma0 < 1"),
     ] {
         let mut all = vec!["check", "--gains", p];
         all.extend_from_slice(args);
@@ -265,14 +335,4 @@ fn cli_negative_flag_values_get_range_errors() {
         assert!(!out.status.success(), "{args:?} succeeded");
         assert!(err.contains(want), "{args:?}: {err}");
     }
-    // A negative proof constant is not a parse error either: it is reported as the
-    // violated condition it is.
-    let out = run(&["check", "--gains", p, "--gamma0", "-0.5"]);
-    assert!(!out.status.success());
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        stdout.contains("[FAIL] constants.gamma0"),
-        "{stdout}\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
 }

@@ -118,7 +118,7 @@ fn divergence_and_bad_files_exit_nonzero_with_a_report() {
         "--no-plots",
         "--no-csv",
         "--set",
-        "gains.reaching.k4=1e9",
+        "gains.reaching.K4=1e15",
     ]);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
@@ -235,7 +235,7 @@ fn flags_are_validated_like_file_fields() {
         assert!(err.contains(want), "{args:?}: {err}");
         assert!(!err.contains("panicked"), "{args:?}: {err}");
     }
-    let gains = concat!(env!("CARGO_MANIFEST_DIR"), "/gains/synthesized_60s.toml");
+    let gains = concat!(env!("CARGO_MANIFEST_DIR"), "/gains/synthesized_3s.toml");
     let out_dir = tmp("gains-flag");
     let out = verify(&[
         "simulate",
@@ -253,6 +253,6 @@ fn flags_are_validated_like_file_fields() {
         String::from_utf8_lossy(&out.stderr)
     );
     let copy = std::fs::read_to_string(out_dir.join("simulation.scenario.toml")).unwrap();
-    assert!(copy.contains("synthesized_60s.toml"), "{copy}");
+    assert!(copy.contains("synthesized_3s.toml"), "{copy}");
     let _ = std::fs::remove_dir_all(&out_dir);
 }

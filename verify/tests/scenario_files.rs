@@ -39,9 +39,10 @@ fn defaults_are_the_paper_setup() {
     assert_eq!(sc.duration, 30.0);
     assert_eq!(sc.uncertainty.nominal_factor, 0.8);
     assert_eq!(sc.simulation.dt, 1e-4);
-    // (44) and (45) as harmonics equal the control crate's functions.
-    let r = scenario::paper_reference::<3>();
-    let d = scenario::paper_disturbance::<3>();
+    // The paper robot's default signals are (44) and (45), the control crate's functions.
+    type G = fxt_generated::paper_robot::Generated;
+    let r = scenario::signals::model_reference::<G, 3>();
+    let d = scenario::signals::model_disturbance::<G, 3>(&r);
     for &t in &[0.0, 0.3, 7.0, 29.9] {
         let (a, b) = (r.reference(t), fxt_control::paper::reference(t));
         for i in 0..3 {
@@ -177,7 +178,7 @@ fn gain_file_in_a_scenario() {
     use fxt_verify::scenario::ResolvedGains;
     let gains_path = Path::new(concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/gains/synthesized_60s.toml"
+        "/gains/synthesized_3s.toml"
     ));
     let want = gains_file::load::<3>(gains_path, "paper_robot").unwrap();
     assert_ne!(
@@ -198,10 +199,20 @@ fn gain_file_in_a_scenario() {
     assert_eq!(got.paper, want);
 
     // An override applies on top of the file.
-    let sc = Scenario::load_with(&path, &["gains.surface.big_b1=0.05".into()]).unwrap();
+    let sc = Scenario::load_with(&path, &["gains.surface.B1=0.05".into()]).unwrap();
     let got = ResolvedGains::<3>::resolve(&sc, "x").unwrap();
     assert_eq!(got.paper.surface.big_b1, [0.05; 3]);
     assert_eq!(got.paper.observer, want.observer);
+
+    // Overrides use the gain file's keys: the struct field name is unknown.
+    let sc = Scenario::load_with(&path, &["gains.surface.big_b1=0.05".into()]).unwrap();
+    let e = ResolvedGains::<3>::resolve(&sc, "x")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("gains.surface.big_b1") && e.contains("B1, omega_e"),
+        "{e}"
+    );
 
     // A missing file and a malformed one.
     let dir = std::env::temp_dir().join(format!("fxt-scenario-gains-{}", std::process::id()));

@@ -1,159 +1,145 @@
-//! `verify synthesize`: results meet the budget under the exact re-check, pass every
-//! constraint as written to a file, the closest budget is reported when infeasible, and the
-//! exact least bound needs less gain.
+//! `verify synthesize`: gains that meet a settling budget and an accuracy under the
+//! tightest bounds and the accuracy chain (re-checked by `verify check`), a confirming
+//! certificate written next to them, the closest budget when a requirement cannot be met,
+//! and effort weights that move the design.
 
-use fxt_control::paper::PaperGains;
-use fxt_verify::bounds;
-use fxt_verify::check;
-use fxt_verify::gains_file;
-use fxt_verify::synth::{self, BoundKind, Objective, SynthOptions};
+use fxt_verify::check::{self, CheckOptions};
+use fxt_verify::scenario::{Experiment, Scenario};
+use fxt_verify::synth::{self, program::GAINS, SynthOptions};
+use std::path::PathBuf;
 use std::process::Command;
 
-fn template() -> PaperGains<3> {
-    let mut t = PaperGains::paper_table2();
-    let notes = synth::prepare_template(&mut t).unwrap();
-    assert_eq!(notes.len(), 1, "{notes:?}"); // B1 = 0.3 moved inside its bound
-    assert!(t.surface.big_b1[0] < bounds::b1_limit(1.3));
-    t
+type Model = fxt_generated::paper_robot::Generated;
+
+fn scenario(budget: f64) -> (Scenario, String) {
+    let sets = [
+        format!("requirement.budget={budget}"),
+        "requirement.accuracy=1e-3".into(),
+        "duration=4.0".into(),
+        "simulation.dt=5e-4".into(),
+    ];
+    check::scenario_for("paper_robot", None, &sets).unwrap()
 }
 
-#[test]
-fn corrected_synthesis_meets_budget_and_passes_check() {
-    let o = SynthOptions {
-        budget: 40.0,
-        ..Default::default()
-    };
-    let s = synth::synthesize(&template(), &o).unwrap();
-    let g = s.gains.expect("budget 40 s is feasible");
-    let settle = synth::recheck(&g, &o).unwrap();
-    for i in 0..3 {
-        assert!(settle.corrected[i] <= 40.0, "{:?}", settle.corrected);
-        // Conservative surrogate, tight to 0.1 %.
-        assert!(settle.corrected[i] > 40.0 * 0.999, "{:?}", settle.corrected);
-        assert!(settle.exact[i] < settle.corrected[i]);
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("fxt-synth-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// No confirming certificate and no grid search: the program alone (fast in tests).
+fn quick() -> SynthOptions {
+    SynthOptions {
+        samples: 0,
+        search_exponents: false,
+        search_constants: false,
+        ..SynthOptions::default()
     }
-    // Through a file: loadable and every constraint holds.
-    let text = gains_file::to_toml(&g, &["test".into()]);
-    let back = gains_file::parse::<3>(&text, "synth.toml", "paper_robot").unwrap();
-    assert_eq!(back, g);
-    let c = check::constraints(&back, &o.constants);
-    assert!(c.iter().all(|c| c.ok));
-    // The effort is a sum of the decision gains.
-    let sum: f64 = s.coordinates.iter().flat_map(|c| c.gains.iter()).sum();
-    assert!((s.effort.unwrap() - sum).abs() < 1e-12 * sum);
 }
 
 #[test]
-fn infeasible_budget_reports_the_closest_feasible_one() {
-    // Corrected observer bound has a floor 2/(rho_v K_v4 (eta-1)) with K_v4 <= 2^(1-(eta+1)/2):
-    // 21.44 s for Table 2's eta = 1.2, rho_v = 0.5.
-    let floor = 2.0 / (0.5 * 2f64.powf(-0.1) * 0.2);
-    let o = SynthOptions {
-        budget: 20.0,
-        ..Default::default()
-    };
-    let s = synth::synthesize(&template(), &o).unwrap();
-    assert!(s.gains.is_none());
-    let closest = s.closest_budget.unwrap();
-    assert!(
-        closest > floor && closest < floor * 1.01,
-        "closest {closest}, floor {floor}"
-    );
-    // And the closest budget can be met.
-    let o = SynthOptions {
-        budget: closest,
-        ..o
-    };
-    let s = synth::synthesize(&template(), &o).unwrap();
-    let g = s.gains.expect("closest budget is feasible");
-    synth::recheck(&g, &o).unwrap();
-}
-
-#[test]
-fn exact_synthesis_saves_gain() {
-    let t = template();
-    let oc = SynthOptions {
-        budget: 60.0,
-        ..Default::default()
-    };
-    let oe = SynthOptions {
-        kind: BoundKind::Exact,
-        ..oc.clone()
-    };
-    let c = synth::synthesize(&t, &oc).unwrap();
-    let e = synth::synthesize(&t, &oe).unwrap();
-    let ge = e.gains.unwrap();
-    let se = synth::recheck(&ge, &oe).unwrap();
-    assert!(
-        se.exact.iter().all(|v| *v <= 60.0 && *v > 0.97 * 60.0),
-        "{:?}",
-        se.exact
-    );
-    let (ec, ee) = (c.effort.unwrap(), e.effort.unwrap());
-    assert!(ee < 0.8 * ec, "exact {ee} vs corrected {ec}");
-    // The exact-bound design does not meet the budget under the corrected bound.
-    assert!(se.corrected.iter().all(|v| *v > 60.0));
-}
-
-#[test]
-fn max_objective_and_weights() {
-    let mut o = SynthOptions {
-        budget: 50.0,
-        objective: Objective::Max,
-        ..Default::default()
-    };
-    let s = synth::synthesize(&template(), &o).unwrap();
-    synth::recheck(s.gains.as_ref().unwrap(), &o).unwrap();
-    let max = s
+fn synthesized_gains_meet_the_requirement_under_verify_check() {
+    let (sc, label) = scenario(3.0);
+    let x = Experiment::<3>::new::<Model>(&sc, &label).unwrap();
+    let t = fxt_verify::scenario::default_gains::<3>();
+    let work = tmp("check").join("g.toml");
+    let s = synth::synthesize::<Model, 3>(&x, &t, &quick(), &work).unwrap();
+    let f = s.file.expect("3 s and 1e-3 are feasible");
+    for c in &s.coordinates {
+        assert!(
+            c.solved.settling <= 3.0 && c.solved.settling > 2.5,
+            "{:?}",
+            c.solved
+        );
+        assert!(c.solved.region <= 1e-3);
+    }
+    // omega_e at the accuracy, B1 inside its bound.
+    assert!(f.gains.surface.omega_e.iter().all(|w| *w == 1e-3));
+    // Through the file: verify check agrees (constraints, accuracy, budget), with the
+    // constants and the premise the file carries.
+    std::fs::write(
+        &work,
+        fxt_verify::gains_file::file_to_toml(&f, &["test".into()]),
+    )
+    .unwrap();
+    let r = check::check_file(&sc, &label, &work, &CheckOptions::default()).unwrap();
+    assert!(r.ok, "{:?}", r.failures);
+    assert_eq!(r.constants_source, "gain file");
+    assert_eq!(r.premise.source, "gain file");
+    assert!(r
+        .chain
         .coordinates
         .iter()
-        .flat_map(|c| c.gains.iter())
-        .cloned()
-        .fold(0.0, f64::max);
-    assert!((s.effort.unwrap() - max).abs() < 1e-12);
-    // A heavy weight on L2 lowers L2 compared to the unweighted sum design.
-    o.objective = Objective::Sum;
-    let plain = synth::synthesize(&template(), &o).unwrap();
-    o.weights[2] = 10.0;
-    let heavy = synth::synthesize(&template(), &o).unwrap();
-    assert!(heavy.coordinates[0].gains[2] < plain.coordinates[0].gains[2]);
-    synth::recheck(heavy.gains.as_ref().unwrap(), &o).unwrap();
+        .all(|c| c.settling_bound <= 3.0 && c.meets_accuracy));
+    // The effort is the weighted sum of the decision gains.
+    let sum: f64 = s
+        .coordinates
+        .iter()
+        .flat_map(|c| c.solved.gains.iter())
+        .sum();
+    let eff: f64 = s.coordinates.iter().map(|c| c.solved.effort).sum();
+    assert!((eff - sum).abs() < 1e-9 * sum);
 }
 
 #[test]
-fn cli_writes_a_file_that_verify_check_accepts() {
-    let dir = std::env::temp_dir().join(format!("fxt-synth-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let f = dir.join("synth.toml");
+fn an_impossible_budget_reports_the_closest_one() {
+    let (sc, label) = scenario(0.02);
+    let x = Experiment::<3>::new::<Model>(&sc, &label).unwrap();
+    let t = fxt_verify::scenario::default_gains::<3>();
+    let o = SynthOptions {
+        gain_box: [1e-3, 1e3],
+        ..quick()
+    };
+    let s = synth::synthesize::<Model, 3>(&x, &t, &o, &tmp("closest").join("g.toml")).unwrap();
+    assert!(s.file.is_none());
+    let closest = s
+        .closest_budget
+        .expect("some budget is feasible with gains <= 1e3");
+    assert!(closest > 0.02, "{closest}");
+    // ... and that budget is met.
+    let (sc, label) = scenario(closest);
+    let x = Experiment::<3>::new::<Model>(&sc, &label).unwrap();
+    let s = synth::synthesize::<Model, 3>(&x, &t, &o, &tmp("closest2").join("g.toml")).unwrap();
+    assert!(s.file.is_some());
+}
+
+#[test]
+fn a_heavy_weight_lowers_its_gain() {
+    let (sc, label) = scenario(3.0);
+    let x = Experiment::<3>::new::<Model>(&sc, &label).unwrap();
+    let t = fxt_verify::scenario::default_gains::<3>();
+    let ks = GAINS.iter().position(|g| g.1 == "K_s").unwrap();
+    let plain = synth::synthesize::<Model, 3>(&x, &t, &quick(), &tmp("w1").join("g.toml")).unwrap();
+    let mut o = quick();
+    o.weights[ks] = 20.0;
+    let heavy = synth::synthesize::<Model, 3>(&x, &t, &o, &tmp("w2").join("g.toml")).unwrap();
+    let k = |s: &synth::Synthesis<3>| s.coordinates[0].solved.gains[ks];
+    assert!(k(&heavy) < k(&plain), "{} vs {}", k(&heavy), k(&plain));
+}
+
+#[test]
+fn cli_writes_gains_and_their_certificate() {
+    let dir = tmp("cli");
+    let f = dir.join("g.toml");
     let bin = env!("CARGO_BIN_EXE_verify");
     let out = Command::new(bin)
         .args([
             "synthesize",
-            "--model",
-            "paper_robot",
             "--budget",
-            "45",
-            "--out",
+            "3",
+            "--accuracy",
+            "1e-3",
+            "--samples",
+            "3",
+            "--no-search",
         ])
-        .arg(&f)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let out = Command::new(bin)
         .args([
-            "check",
-            "--model",
-            "paper_robot",
+            "--set",
+            "duration=4.0",
+            "--set",
+            "simulation.dt=5e-4",
             "--json",
-            "--t-bound",
-            "10",
-            "--t-rate-bound",
-            "2",
-            "--gains",
+            "--out",
         ])
         .arg(&f)
         .output()
@@ -165,22 +151,40 @@ fn cli_writes_a_file_that_verify_check_accepts() {
     );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["ok"], true);
-    for t in v["settling"]["corrected"].as_array().unwrap() {
-        assert!(t.as_f64().unwrap() <= 45.0);
-    }
-    // Infeasible budget: non-zero exit and the closest budget in the JSON.
+    assert_eq!(v["certificate"]["ok"], true);
+    assert!(
+        !dir.join("g.candidate.toml").exists(),
+        "the candidate became the gain file"
+    );
+    let cert: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(f.with_extension("certificate.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(cert["ok"], true);
+    assert_eq!(cert["gains_file"], f.display().to_string());
+    assert_eq!(
+        cert["gains_sha256"],
+        fxt_verify::certify::sha256_file(&f).unwrap()
+    );
+    // The written file carries its requirement: verify check needs no flags.
     let out = Command::new(bin)
-        .args(["synthesize", "--budget", "5", "--json"])
+        .args(["check", "--json", "--gains"])
+        .arg(&f)
         .output()
         .unwrap();
-    assert!(!out.status.success());
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert_eq!(v["ok"], false);
-    assert!(v["result"]["closest_budget"].as_f64().unwrap() > 21.0);
-    // Unknown weight names are rejected.
+    assert_eq!(v["requirement"]["budget"], 3.0);
+    // Unknown weight names and a missing budget are errors.
     let out = Command::new(bin)
-        .args(["synthesize", "--budget", "50", "--weights", "K9=1"])
+        .args(["synthesize", "--budget", "3", "--weights", "K9=1"])
         .output()
         .unwrap();
     assert!(String::from_utf8_lossy(&out.stderr).contains("unknown gain `K9`"));
+    let out = Command::new(bin).args(["synthesize"]).output().unwrap();
+    assert!(String::from_utf8_lossy(&out.stderr).contains("settling budget is required"));
 }

@@ -124,9 +124,27 @@ mod tests {
     #[test]
     fn parts_are_the_sub_integrals() {
         for s in [
-            Comparison { a: 2.0, b: 0.7, p: 1.1, c: 1.3, q: 0.75 },
-            Comparison { a: 0.0, b: 3.0, p: 1.6, c: 0.2, q: 0.6 },
-            Comparison { a: 40.0, b: 1e-2, p: 2.5, c: 50.0, q: 0.1 },
+            Comparison {
+                a: 2.0,
+                b: 0.7,
+                p: 1.1,
+                c: 1.3,
+                q: 0.75,
+            },
+            Comparison {
+                a: 0.0,
+                b: 3.0,
+                p: 1.6,
+                c: 0.2,
+                q: 0.6,
+            },
+            Comparison {
+                a: 40.0,
+                b: 1e-2,
+                p: 2.5,
+                c: 50.0,
+                q: 0.1,
+            },
         ] {
             for v in [0.01, 1.0, 7.0] {
                 let low = Comparison { b: 0.0, ..s }.integral(0.0, v);
@@ -139,7 +157,13 @@ mod tests {
 
     #[test]
     fn optimal_split_point_minimises_and_orders_the_bounds() {
-        let s = Comparison { a: 1.5, b: 0.4, p: 1.2, c: 2.0, q: 0.7 };
+        let s = Comparison {
+            a: 1.5,
+            b: 0.4,
+            p: 1.2,
+            c: 2.0,
+            q: 0.7,
+        };
         let v = s.optimal_split_point();
         let t = s.tightest();
         for k in [0.5, 0.9, 0.99, 1.01, 1.1, 2.0] {

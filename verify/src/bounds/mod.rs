@@ -376,18 +376,20 @@ pub fn regions<const N: usize>(
         let chi = d.t_rate_max[i];
         let sigma = observer::sigma_region(&g.observer, i, k.rho_v, chi) + 2.0 * d.jump(i);
         let theta = min3(reaching::reaching_region(&g.reaching, i, k.gamma0, sigma));
-        let e = sliding::sliding_region(&g.surface, i, k.eta_s, theta).map_or(f64::NAN, |s| s.region);
+        let e =
+            sliding::sliding_region(&g.surface, i, k.eta_s, theta).map_or(f64::NAN, |s| s.region);
         r.observer_sigma.push(sigma);
         r.observer_sigma_paper
             .push(observer::sigma_region_paper(&g.observer, i, k.rho_v, chi));
         r.pi_s.push(observer::pi_s(&g.observer, i, chi));
         r.reaching_s.push(theta);
-        r.reaching_s_without_observer.push(min3(reaching::reaching_region(
-            &g.reaching,
-            i,
-            k.gamma0,
-            d.t_max[i],
-        )));
+        r.reaching_s_without_observer
+            .push(min3(reaching::reaching_region(
+                &g.reaching,
+                i,
+                k.gamma0,
+                d.t_max[i],
+            )));
         r.sliding_e.push(e);
         r.sliding_e_printed
             .push(sliding::region_printed(&g.surface, i, k.eta_s, theta));

@@ -105,9 +105,18 @@ pub fn direct_system<const N: usize>(g: &FasmdobGains<N>, i: usize) -> Compariso
 /// coefficient is a fixed multiple of one input.
 pub fn observer_forms(base: &Comparison, rho: f64) -> [Comparison; 3] {
     [
-        Comparison { a: rho * base.a, ..*base }, // (A12)
-        Comparison { b: rho * base.b, ..*base }, // (A13)/(A15)
-        Comparison { c: rho * base.c, ..*base }, // (A14)
+        Comparison {
+            a: rho * base.a,
+            ..*base
+        }, // (A12)
+        Comparison {
+            b: rho * base.b,
+            ..*base
+        }, // (A13)/(A15)
+        Comparison {
+            c: rho * base.c,
+            ..*base
+        }, // (A14)
     ]
 }
 
@@ -187,7 +196,12 @@ pub fn observer_paper_system_bound<const N: usize>(
     g: &FasmdobGains<N>,
     k: &ProofConstants,
 ) -> PhaseBound {
-    phase(g, k, paper_system, "(A10)-(A17) on V3 = sigma^2/2 + chi_tilde^2/(2 mu)")
+    phase(
+        g,
+        k,
+        paper_system,
+        "(A10)-(A17) on V3 = sigma^2/2 + chi_tilde^2/(2 mu)",
+    )
 }
 
 /// Direct region of `|σ|` after `T_v`: outside it one term of each form absorbs

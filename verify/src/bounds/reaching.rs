@@ -80,9 +80,18 @@ impl ReachingCoefficients {
 /// The three forms (27)–(29): `γ₀` on the linear, the `Λ₁` (`c`) and the `Λ₂` (`b`) term.
 pub fn reaching_forms(base: &Comparison, gamma0: f64) -> [Comparison; 3] {
     [
-        Comparison { a: gamma0 * base.a, ..*base }, // (27)/(30)
-        Comparison { c: gamma0 * base.c, ..*base }, // (28)
-        Comparison { b: gamma0 * base.b, ..*base }, // (29)
+        Comparison {
+            a: gamma0 * base.a,
+            ..*base
+        }, // (27)/(30)
+        Comparison {
+            c: gamma0 * base.c,
+            ..*base
+        }, // (28)
+        Comparison {
+            b: gamma0 * base.b,
+            ..*base
+        }, // (29)
     ]
 }
 

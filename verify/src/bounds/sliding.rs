@@ -193,7 +193,11 @@ pub fn sliding_region<const N: usize>(
         });
     }
     let s = NftsmSurface::new(*g).ok()?;
-    let region = last_crossing(|x| w * position_part(&s, i, x) - theta, omega * 1e-12, omega);
+    let region = last_crossing(
+        |x| w * position_part(&s, i, x) - theta,
+        omega * 1e-12,
+        omega,
+    );
     Some(SlidingRegion { outer, region })
 }
 

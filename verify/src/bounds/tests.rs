@@ -120,14 +120,28 @@ fn corrected_formulas_are_the_printed_pairings_of_the_comparison_systems() {
         let b = bounds(&g, &k);
         let paper_obs = observer_forms(&paper_system(&g.observer, 0), k.rho_v);
         for (f, s) in b.observer.forms[0].iter().zip(&paper_obs) {
-            assert!(rel(f.corrected, s.split_low_linear()) < 1e-12, "{}", f.label);
+            assert!(
+                rel(f.corrected, s.split_low_linear()) < 1e-12,
+                "{}",
+                f.label
+            );
         }
         for f in &b.reaching.forms[0] {
             let split = f.system.split_high_linear();
-            assert!(rel(f.corrected, split) < 1e-12, "{}: {} vs {split}", f.label, f.corrected);
+            assert!(
+                rel(f.corrected, split) < 1e-12,
+                "{}: {} vs {split}",
+                f.label,
+                f.corrected
+            );
             // and that split is the sum of its two sub-integrals, by quadrature.
             let s = f.system;
-            let lo = Comparison { a: 0.0, b: 0.0, ..s }.integral(0.0, 1.0);
+            let lo = Comparison {
+                a: 0.0,
+                b: 0.0,
+                ..s
+            }
+            .integral(0.0, 1.0);
             let hi = Comparison { c: 0.0, ..s }.integral(1.0, f64::INFINITY);
             assert!(rel(lo + hi, split) < 1e-10, "{}", f.label);
         }
@@ -209,9 +223,27 @@ fn exact_bound_is_the_settling_time_of_the_comparison_ode() {
     // Independent of the quadrature: integrate V̇ = −(aV + bV^p + cV^q) in x = ln V with RK4
     // from V0 = 1e8 down to V = 1e-8 and compare the elapsed time with ∫_{1e-8}^{1e8}.
     for s in [
-        Comparison { a: 2.0, b: 1.3646, p: 1.1, c: 1.0706, q: 0.75 },
-        Comparison { a: 0.0, b: 0.5, p: 1.6, c: 2.0, q: 0.3 },
-        Comparison { a: 20.0, b: 0.47, p: 1.1, c: 1.0, q: 0.85 },
+        Comparison {
+            a: 2.0,
+            b: 1.3646,
+            p: 1.1,
+            c: 1.0706,
+            q: 0.75,
+        },
+        Comparison {
+            a: 0.0,
+            b: 0.5,
+            p: 1.6,
+            c: 2.0,
+            q: 0.3,
+        },
+        Comparison {
+            a: 20.0,
+            b: 0.47,
+            p: 1.1,
+            c: 1.0,
+            q: 0.85,
+        },
     ] {
         let rhs = |x: f64| -s.rate(x.exp()) / x.exp();
         let (x_end, mut x, mut t) = ((1e-8f64).ln(), (1e8f64).ln(), 0.0);
@@ -240,7 +272,13 @@ fn exact_bound_is_the_settling_time_of_the_comparison_ode() {
 fn lemma1_corrected_form_is_the_a_zero_split_bound() {
     // Lemma 1 (3) corrected: T ≤ 1/(αη(p−1)) + 1/(βη(1−v)) for V̇ ≤ −η(αV^p + βV^v).
     let (alpha, beta, p, v, eta) = (1.7, 0.4, 1.4, 0.6, 0.5);
-    let s = Comparison { a: 0.0, b: eta * alpha, p, c: eta * beta, q: v };
+    let s = Comparison {
+        a: 0.0,
+        b: eta * alpha,
+        p,
+        c: eta * beta,
+        q: v,
+    };
     let corrected = 1.0 / (alpha * eta * (p - 1.0)) + 1.0 / (beta * eta * (1.0 - v));
     let printed = 1.0 / (alpha * eta * (1.0 - p)) + 1.0 / (beta * eta * (1.0 - v));
     assert!(rel(s.split_low_linear(), corrected) < 1e-14);
@@ -248,16 +286,33 @@ fn lemma1_corrected_form_is_the_a_zero_split_bound() {
     assert!(s.least_bound() < s.tightest() && s.tightest() < corrected);
     // The printed first term is negative: it subtracts time.
     assert!(1.0 / (alpha * eta * (1.0 - p)) < 0.0 && printed < corrected);
-    assert!(rel(s.least_bound(), beta_closed_form(eta * alpha, p, eta * beta, v)) < 1e-11);
+    assert!(
+        rel(
+            s.least_bound(),
+            beta_closed_form(eta * alpha, p, eta * beta, v)
+        ) < 1e-11
+    );
 }
 
 #[test]
 fn forms_move_the_split_constant_onto_one_term_each() {
-    let base = Comparison { a: 2.0, b: 3.0, p: 1.1, c: 5.0, q: 0.85 };
+    let base = Comparison {
+        a: 2.0,
+        b: 3.0,
+        p: 1.1,
+        c: 5.0,
+        q: 0.85,
+    };
     let obs = observer_forms(&base, 0.3);
-    assert_eq!([obs[0].a, obs[1].b, obs[2].c], [0.3 * 2.0, 0.3 * 3.0, 0.3 * 5.0]);
+    assert_eq!(
+        [obs[0].a, obs[1].b, obs[2].c],
+        [0.3 * 2.0, 0.3 * 3.0, 0.3 * 5.0]
+    );
     let rea = reaching_forms(&base, 0.4);
-    assert_eq!([rea[0].a, rea[1].c, rea[2].b], [0.4 * 2.0, 0.4 * 5.0, 0.4 * 3.0]);
+    assert_eq!(
+        [rea[0].a, rea[1].c, rea[2].b],
+        [0.4 * 2.0, 0.4 * 5.0, 0.4 * 3.0]
+    );
     for f in obs.iter().chain(&rea) {
         let changed = [f.a != base.a, f.b != base.b, f.c != base.c];
         assert_eq!(changed.iter().filter(|c| **c).count(), 1, "{f:?}");

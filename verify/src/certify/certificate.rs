@@ -30,6 +30,8 @@ pub struct Measured {
     pub steady_max_abs_error: Vec<f64>,
     /// `max |τ|`.
     pub max_abs_torque: Vec<f64>,
+    /// Mean `|τ|` over the steady window (max over runs).
+    pub steady_mean_abs_torque: Vec<f64>,
 }
 
 /// The bounds the certificate compares with, per coordinate (s): each is the time from
@@ -150,6 +152,7 @@ fn measured(runs: &[RunResult], n: usize) -> Measured {
         steady_mean_abs_error: pr(|p| p.steady_mean_abs_error.clone()),
         steady_max_abs_error: pr(|p| p.steady_max_abs_error.clone()),
         max_abs_torque: max_over(runs, |r| r.max_abs_torque.clone(), n),
+        steady_mean_abs_torque: pr(|p| p.steady_mean_abs_torque.clone()),
     }
 }
 
@@ -160,7 +163,13 @@ fn assumptions(runs: &[RunResult], bounds: &DisturbanceBounds) -> Assumptions {
         let jumps: Vec<f64> = (0..p.t_jump.len()).map(|i| bounds.jump(i)).collect();
         for (meas, bound) in [(&p.sup_t_rate, &bounds.t_rate_max), (&p.t_jump, &jumps)] {
             for (m, b) in meas.iter().zip(bound) {
-                let ratio = if *b > 0.0 { m / b } else if *m > 0.0 { f64::INFINITY } else { 0.0 };
+                let ratio = if *b > 0.0 {
+                    m / b
+                } else if *m > 0.0 {
+                    f64::INFINITY
+                } else {
+                    0.0
+                };
                 if ratio > worst.0 {
                     worst = (ratio, Some(r.sample.index));
                 }
@@ -176,7 +185,10 @@ fn assumptions(runs: &[RunResult], bounds: &DisturbanceBounds) -> Assumptions {
 }
 
 fn ratio(b: &[f64], m: &[f64]) -> Vec<f64> {
-    b.iter().zip(m).map(|(b, m)| if *m > 0.0 { b / m } else { f64::INFINITY }).collect()
+    b.iter()
+        .zip(m)
+        .map(|(b, m)| if *m > 0.0 { b / m } else { f64::INFINITY })
+        .collect()
 }
 
 /// The identity of what was certified.
@@ -196,13 +208,20 @@ pub struct Identity<'a> {
 }
 
 /// The certificate of check report `report` and runs `runs`.
-pub fn assemble(id: Identity<'_>, o: &SweepOptions, report: &CheckReport, mut runs: Vec<RunResult>) -> Certificate {
+pub fn assemble(
+    id: Identity<'_>,
+    o: &SweepOptions,
+    report: &CheckReport,
+    duration: f64,
+    mut runs: Vec<RunResult>,
+) -> Certificate {
     runs.sort_by_key(|r| r.sample.index);
     let n = report.dof;
     let req = &report.requirement;
     let m = measured(&runs, n);
     let pb = PhaseBounds::of(&report.chain);
-    let within = |meas: &[f64], bound: &[f64]| meas.iter().zip(bound).all(|(m, b)| b.is_finite() && m <= b);
+    let within =
+        |meas: &[f64], bound: &[f64]| meas.iter().zip(bound).all(|(m, b)| b.is_finite() && m <= b);
     let within_bounds = serde_json::json!({
         "observer": within(&m.observer, &pb.observer),
         "reaching": within(&m.reaching, &pb.reaching),
@@ -211,8 +230,19 @@ pub fn assemble(id: Identity<'_>, o: &SweepOptions, report: &CheckReport, mut ru
     let a = assumptions(&runs, &report.premise.bounds);
     let failed: Vec<&RunResult> = runs.iter().filter(|r| r.error.is_some()).collect();
     let mut failures: Vec<String> = report.failures.clone();
+    let settle = pb.settling.iter().cloned().fold(0.0, f64::max);
+    if duration.is_nan() || duration <= settle {
+        failures.push(format!(
+            "the runs ({duration} s) end before the settling bound ({settle:.4} s): nothing after it is observed"
+        ));
+    }
     if let Some(r) = failed.first() {
-        failures.push(format!("{} run(s) stopped; first: sample {}: {}", failed.len(), r.sample.index, r.error.as_deref().unwrap_or("")));
+        failures.push(format!(
+            "{} run(s) stopped; first: sample {}: {}",
+            failed.len(),
+            r.sample.index,
+            r.error.as_deref().unwrap_or("")
+        ));
     }
     if !a.hold {
         failures.push(format!(
@@ -227,37 +257,53 @@ pub fn assemble(id: Identity<'_>, o: &SweepOptions, report: &CheckReport, mut ru
         ("settling", &m.settling, &pb.settling),
     ] {
         for (i, (x, b)) in meas.iter().zip(bound.iter()).enumerate() {
-            if !(x <= b) {
-                failures.push(format!("{phase} time of coordinate {i}: measured {x:.4} s exceeds the bound {b:.4} s"));
+            if x.is_nan() || x > b {
+                failures.push(format!(
+                    "{phase} time of coordinate {i}: measured {x:.4} s exceeds the bound {b:.4} s"
+                ));
             }
         }
     }
     if let Some(b) = req.budget {
         for (i, x) in m.settling.iter().enumerate() {
             if *x > b {
-                failures.push(format!("coordinate {i}: |e| > {:.3e} at {x:.4} s, after the budget {b} s", req.accuracy[i]));
+                failures.push(format!(
+                    "coordinate {i}: |e| > {:.3e} at {x:.4} s, after the budget {b} s",
+                    req.accuracy[i]
+                ));
             }
         }
     }
     for (i, x) in m.steady_mean_abs_error.iter().enumerate() {
         if *x > req.accuracy[i] {
-            failures.push(format!("coordinate {i}: steady mean |e| {x:.3e} exceeds the accuracy {:.3e}", req.accuracy[i]));
+            failures.push(format!(
+                "coordinate {i}: steady mean |e| {x:.3e} exceeds the accuracy {:.3e}",
+                req.accuracy[i]
+            ));
         }
     }
     if let Some(lim) = &req.torque_limit {
         for (i, (x, l)) in m.max_abs_torque.iter().zip(lim).enumerate() {
             if x > l {
-                failures.push(format!("coordinate {i}: peak |tau| {x:.4e} exceeds the torque limit {l}"));
+                failures.push(format!(
+                    "coordinate {i}: peak |tau| {x:.4e} exceeds the torque limit {l}"
+                ));
             }
         }
     }
     let worst_run = failed.first().map(|r| (*r).clone()).or_else(|| {
         let rel = |r: &RunResult| -> f64 {
             r.probe.as_ref().map_or(0.0, |p| {
-                p.settling_time.iter().zip(&pb.settling).map(|(t, b)| t / b).fold(0.0, f64::max)
+                p.settling_time
+                    .iter()
+                    .zip(&pb.settling)
+                    .map(|(t, b)| t / b)
+                    .fold(0.0, f64::max)
             })
         };
-        runs.iter().max_by(|a, b| rel(a).total_cmp(&rel(b))).cloned()
+        runs.iter()
+            .max_by(|a, b| rel(a).total_cmp(&rel(b)))
+            .cloned()
     });
     Certificate {
         ok: failures.is_empty(),
@@ -271,7 +317,12 @@ pub fn assemble(id: Identity<'_>, o: &SweepOptions, report: &CheckReport, mut ru
         sweep: o.clone(),
         requirement: req.clone(),
         constraints_ok: report.constraints.iter().all(|c| c.ok),
-        violated_constraints: report.constraints.iter().filter(|c| !c.ok).map(|c| format!("{} (value {})", c.name, c.value)).collect(),
+        violated_constraints: report
+            .constraints
+            .iter()
+            .filter(|c| !c.ok)
+            .map(|c| format!("{} (value {})", c.name, c.value))
+            .collect(),
         bounds: serde_json::json!({
             "observer": report.bounds.observer,
             "observer_paper_system": report.bounds.observer_paper_system,
@@ -301,14 +352,22 @@ pub fn assemble(id: Identity<'_>, o: &SweepOptions, report: &CheckReport, mut ru
 pub fn render(c: &Certificate) -> String {
     use std::fmt::Write;
     let mut s = String::new();
-    let _ = writeln!(s, "certificate for model {} with gains {}: {}", c.model, c.gains_file, if c.ok { "PASS" } else { "FAIL" });
+    let _ = writeln!(
+        s,
+        "certificate for model {} with gains {}: {}",
+        c.model,
+        c.gains_file,
+        if c.ok { "PASS" } else { "FAIL" }
+    );
     let q = &c.requirement;
     let _ = writeln!(
         s,
         "  requirement: budget {}, accuracy {}, torque limit {}",
         q.budget.map_or("none".into(), |b| format!("{b} s")),
         fmt(&q.accuracy, 1, true),
-        q.torque_limit.as_ref().map_or("none".into(), |t| fmt(t, 1, true))
+        q.torque_limit
+            .as_ref()
+            .map_or("none".into(), |t| fmt(t, 1, true))
     );
     let _ = writeln!(
         s,
@@ -318,13 +377,38 @@ pub fn render(c: &Certificate) -> String {
         c.sweep.seed,
         c.scenario
     );
-    let _ = writeln!(s, "  {:<10} {:>36} {:>36} {:>24}", "phase", "bound (s)", "measured max (s)", "bound / measured");
+    let _ = writeln!(
+        s,
+        "  {:<10} {:>36} {:>36} {:>24}",
+        "phase", "bound (s)", "measured max (s)", "bound / measured"
+    );
     for (name, b, m, r) in [
-        ("observer", &c.phase_bounds.observer, &c.measured.observer, &c.bound_to_measured.observer),
-        ("reaching", &c.phase_bounds.reaching, &c.measured.reaching, &c.bound_to_measured.reaching),
-        ("settling", &c.phase_bounds.settling, &c.measured.settling, &c.bound_to_measured.settling),
+        (
+            "observer",
+            &c.phase_bounds.observer,
+            &c.measured.observer,
+            &c.bound_to_measured.observer,
+        ),
+        (
+            "reaching",
+            &c.phase_bounds.reaching,
+            &c.measured.reaching,
+            &c.bound_to_measured.reaching,
+        ),
+        (
+            "settling",
+            &c.phase_bounds.settling,
+            &c.measured.settling,
+            &c.bound_to_measured.settling,
+        ),
     ] {
-        let _ = writeln!(s, "  {name:<10} {:>36} {:>36} {:>24}", fmt(b, 3, false), fmt(m, 3, false), fmt(r, 1, false));
+        let _ = writeln!(
+            s,
+            "  {name:<10} {:>36} {:>36} {:>24}",
+            fmt(b, 3, false),
+            fmt(m, 3, false),
+            fmt(r, 1, false)
+        );
     }
     let a = &c.assumptions;
     let _ = writeln!(
@@ -337,8 +421,16 @@ pub fn render(c: &Certificate) -> String {
         fmt(&c.measured.t_jump, 3, true),
         a.worst_ratio
     );
-    let _ = writeln!(s, "  steady mean |e|: {}", fmt(&c.measured.steady_mean_abs_error, 2, true));
-    let _ = writeln!(s, "  peak |tau|: {}", fmt(&c.measured.max_abs_torque, 3, true));
+    let _ = writeln!(
+        s,
+        "  steady mean |e|: {}",
+        fmt(&c.measured.steady_mean_abs_error, 2, true)
+    );
+    let _ = writeln!(
+        s,
+        "  peak |tau|: {}",
+        fmt(&c.measured.max_abs_torque, 3, true)
+    );
     for f in &c.failures {
         let _ = writeln!(s, "  FAIL: {f}");
     }
@@ -348,7 +440,13 @@ pub fn render(c: &Certificate) -> String {
 fn fmt(v: &[f64], prec: usize, sci: bool) -> String {
     let parts: Vec<String> = v
         .iter()
-        .map(|x| if sci { format!("{x:.prec$e}") } else { format!("{x:.prec$}") })
+        .map(|x| {
+            if sci {
+                format!("{x:.prec$e}")
+            } else {
+                format!("{x:.prec$}")
+            }
+        })
         .collect();
     parts.join(", ")
 }

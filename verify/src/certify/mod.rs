@@ -73,7 +73,10 @@ pub fn sha256_file(path: &Path) -> Result<String, CertifyError> {
         path: path.display().to_string(),
         source,
     })?;
-    Ok(Sha256::digest(&bytes).iter().map(|b| format!("{b:02x}")).collect())
+    Ok(Sha256::digest(&bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect())
 }
 
 fn validate(o: &SweepOptions) -> Result<(), CertifyError> {
@@ -81,14 +84,21 @@ fn validate(o: &SweepOptions) -> Result<(), CertifyError> {
         return Err(CertifyError::Option("--samples must be at least 1".into()));
     }
     if o.shard.1 == 0 || o.shard.0 >= o.shard.1 {
-        return Err(CertifyError::Option(format!("--shard {}/{}: need 0 <= i < N", o.shard.0, o.shard.1)));
+        return Err(CertifyError::Option(format!(
+            "--shard {}/{}: need 0 <= i < N",
+            o.shard.0, o.shard.1
+        )));
     }
     Ok(())
 }
 
 /// The scenario of a certificate for gain file `gains`: the gain file is the scenario's
 /// `gains.file`, and the controller the paper's FASMDOB-NFTSMC that the bounds are about.
-fn certificate_scenario(sc: &Scenario, label: &str, gains: &Path) -> Result<Scenario, CertifyError> {
+fn certificate_scenario(
+    sc: &Scenario,
+    label: &str,
+    gains: &Path,
+) -> Result<Scenario, CertifyError> {
     let bad = |field: &str, value: String, message: &str| {
         CertifyError::from(crate::scenario::ScenarioError::Invalid {
             file: label.into(),
@@ -107,7 +117,11 @@ fn certificate_scenario(sc: &Scenario, label: &str, gains: &Path) -> Result<Scen
     }
     let g = &sc.gains;
     if !(g.observer.is_empty() && g.surface.is_empty() && g.reaching.is_empty()) {
-        return Err(bad("gains", "[gains.*] overrides".into(), "a certificate is about one gain file: put every gain in it"));
+        return Err(bad(
+            "gains",
+            "[gains.*] overrides".into(),
+            "a certificate is about one gain file: put every gain in it",
+        ));
     }
     let mut sc = sc.clone();
     sc.gains.file = Some(absolute(gains));
@@ -130,9 +144,17 @@ pub fn certify_model<G: GeneratedModel<N>, const N: usize>(
     check::merge_requirement(&mut sc, &f);
     let x = Experiment::<N>::new::<G>(&sc, label)?;
     let report = check::check_experiment::<G, N>(&x, &gains.display().to_string(), &f, co)?;
-    let steady_from = x.requirement.budget.unwrap_or_else(|| report.chain.settling_bounds().into_iter().fold(0.0, f64::max));
+    let steady_from = x.requirement.budget.unwrap_or_else(|| {
+        report
+            .chain
+            .settling_bounds()
+            .into_iter()
+            .fold(0.0, f64::max)
+    });
     let probe = probe_config(&x.requirement, &report.chain, steady_from, sc.duration);
-    let indices: Vec<usize> = (0..o.samples).filter(|k| k % o.shard.1 == o.shard.0).collect();
+    let indices: Vec<usize> = (0..o.samples)
+        .filter(|k| k % o.shard.1 == o.shard.0)
+        .collect();
     let bar = progress_bar(indices.len(), G::NAME);
     let runs: Vec<RunResult> = indices
         .par_iter()
@@ -143,15 +165,18 @@ pub fn certify_model<G: GeneratedModel<N>, const N: usize>(
         })
         .collect();
     bar.finish_and_clear();
+    // The scenario as stored: its gain file is the certificate's own `gains_file`.
+    let mut stored = sc.clone();
+    stored.gains.file = None;
     let id = Identity {
         model: G::NAME,
         model_sha256: G::SOURCE_SHA256.into(),
         gains,
         gains_sha256: sha256_file(gains)?,
         scenario: label,
-        scenario_toml: sc.to_toml(),
+        scenario_toml: stored.to_toml(),
     };
-    Ok(assemble(id, o, &report, runs))
+    Ok(assemble(id, o, &report, sc.duration, runs))
 }
 
 fn progress_bar(n: usize, model: &str) -> indicatif::ProgressBar {
@@ -185,11 +210,16 @@ pub fn write_atomic(path: &Path, value: &impl Serialize) -> Result<(), CertifyEr
         source,
     };
     let text = serde_json::to_string_pretty(value).expect("serialisable");
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir).map_err(io)?;
     let tmp = dir.join(format!(
         ".{}.tmp{}",
-        path.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default(),
+        path.file_name()
+            .map(|f| f.to_string_lossy().into_owned())
+            .unwrap_or_default(),
         std::process::id()
     ));
     std::fs::write(&tmp, text + "\n").map_err(io)?;
@@ -213,9 +243,14 @@ pub fn merge(paths: &[PathBuf]) -> Result<Certificate, CertifyError> {
         shards.push((p, c));
     }
     let Some((_, first)) = shards.first() else {
-        return Err(CertifyError::Option("merge needs at least one shard".into()));
+        return Err(CertifyError::Option(
+            "merge needs at least one shard".into(),
+        ));
     };
-    let whole = |c: &Certificate| SweepOptions { shard: (0, 1), ..c.sweep.clone() };
+    let whole = |c: &Certificate| SweepOptions {
+        shard: (0, 1),
+        ..c.sweep.clone()
+    };
     let sweep = whole(first);
     for (p, c) in &shards {
         if c.model_sha256 != first.model_sha256
@@ -225,7 +260,8 @@ pub fn merge(paths: &[PathBuf]) -> Result<Certificate, CertifyError> {
         {
             return Err(CertifyError::Shard {
                 path: p.display().to_string(),
-                message: "model, gains, scenario or sweep settings differ from the first shard".into(),
+                message: "model, gains, scenario or sweep settings differ from the first shard"
+                    .into(),
             });
         }
     }
@@ -253,7 +289,8 @@ pub fn merge(paths: &[PathBuf]) -> Result<Certificate, CertifyError> {
             message: "the gain file changed since the shards were computed".into(),
         });
     }
-    let sc = Scenario::from_toml_str(&first.scenario_toml, &first.scenario)?;
+    let mut sc = Scenario::from_toml_str(&first.scenario_toml, &first.scenario)?;
+    sc.gains.file = Some(absolute(gains));
     let merged = fxt_generated::with_model!(sc.model.as_str(), m => {
         let f = gains_file::load_file::<{ m::DOF }>(gains, &sc.model).map_err(CheckError::from)?;
         let x = Experiment::<{ m::DOF }>::new::<m::Generated>(&sc, &first.scenario)?;
@@ -266,7 +303,7 @@ pub fn merge(paths: &[PathBuf]) -> Result<Certificate, CertifyError> {
             scenario: &first.scenario,
             scenario_toml: first.scenario_toml.clone(),
         };
-        Ok::<_, CertifyError>(assemble(id, &sweep, &report, runs))
+        Ok::<_, CertifyError>(assemble(id, &sweep, &report, sc.duration, runs))
     });
     merged.ok_or_else(|| CheckError::UnknownModel(sc.model.clone(), check::model_names()))?
 }

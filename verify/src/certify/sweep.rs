@@ -49,11 +49,7 @@ pub struct Sample {
 /// samples 1 and 2 are opposite corners of the initial set (alternating low/high ends,
 /// the velocity box's corners); the rest are uniform over every class (each from its own
 /// generator seeded by `(seed, k)`, so shards and threads do not change them).
-pub fn sample<const N: usize>(
-    x: &Experiment<N>,
-    seed: u64,
-    k: usize,
-) -> Sample {
+pub fn sample<const N: usize>(x: &Experiment<N>, seed: u64, k: usize) -> Sample {
     let req: &Requirement = &x.requirement;
     let r0 = x.reference.reference(0.0);
     let nominal = x.scenario.uncertainty.nominal_factor;
@@ -112,11 +108,24 @@ pub struct RunResult {
 
 /// The probe of a certificate: accuracy, the chain's regions and premise windows, and
 /// the steady window `[steady_from, duration)`.
-pub fn probe_config(req: &Requirement, chain: &Chain, steady_from: f64, duration: f64) -> ProbeConfig {
+pub fn probe_config(
+    req: &Requirement,
+    chain: &Chain,
+    steady_from: f64,
+    duration: f64,
+) -> ProbeConfig {
     ProbeConfig {
         accuracy: req.accuracy.clone(),
-        sigma_region: chain.coordinates.iter().map(|c| c.observer_region).collect(),
-        s_region: chain.coordinates.iter().map(|c| c.reaching_region).collect(),
+        sigma_region: chain
+            .coordinates
+            .iter()
+            .map(|c| c.observer_region)
+            .collect(),
+        s_region: chain
+            .coordinates
+            .iter()
+            .map(|c| c.reaching_region)
+            .collect(),
         window_start: chain.coordinates.iter().map(|c| c.window_start).collect(),
         steady_window: (steady_from.min(duration), duration),
     }

@@ -216,4 +216,3 @@ impl<'de> Deserialize<'de> for Num {
         d.deserialize_any(V)
     }
 }
-

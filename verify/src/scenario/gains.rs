@@ -108,7 +108,6 @@ impl<const N: usize> ResolvedGains<N> {
     }
 }
 
-
 /// Writes `[gains.<section>]` overrides (gain-file keys) into `g`.
 fn apply_gain_overrides<const N: usize>(
     g: &mut PaperGains<N>,

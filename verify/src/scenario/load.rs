@@ -1,7 +1,9 @@
 //! Loading, overriding (`--set`) and validating scenarios.
 
 use super::*;
-use crate::sim::{DivergenceBounds, Dopri5Options, Integrator, MetricWindows, SimConfig, ControlMode};
+use crate::sim::{
+    ControlMode, DivergenceBounds, Dopri5Options, Integrator, MetricWindows, SimConfig,
+};
 use std::fmt;
 use std::path::{Path, PathBuf};
 
@@ -89,7 +91,10 @@ impl Scenario {
                 file,
                 "model",
                 format!("{:?}", self.model),
-                format!("unknown model; generated models: {}", crate::check::model_names()),
+                format!(
+                    "unknown model; generated models: {}",
+                    crate::check::model_names()
+                ),
             ));
         }
         self.validate_settings(file)
@@ -385,7 +390,6 @@ pub fn apply_set(table: &mut toml::Table, set: &str, file: &str) -> Result<(), S
     t.insert(parts[parts.len() - 1].to_string(), value);
     Ok(())
 }
-
 
 /// `p` made absolute against the working directory (unchanged if that fails, e.g. for an
 /// empty path; loading then reports the path as given).

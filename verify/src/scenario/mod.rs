@@ -15,7 +15,7 @@
 //! acceleration = "plant"      # plant | estimated (q̈ fed to FASMDOB; estimated needs sampled mode)
 //!
 //! [gains]
-//! file = "../gains/synthesized_60s.toml"   # optional gain file (relative to this file)
+//! file = "../gains/synthesized_3s.toml"   # optional gain file (relative to this file)
 //! [gains.surface]             # overrides of the gain file, or of Table 2 without one;
 //! B1 = 0.1                    # keys as in gain files; a number applies to every coordinate
 //!

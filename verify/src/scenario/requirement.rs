@@ -57,7 +57,9 @@ fn check_range(
     r: [f64; 2],
     positive: bool,
 ) -> Result<[f64; 2], ScenarioError> {
-    let ok = r.iter().all(|x| x.is_finite()) && r[0] <= r[1] && if positive { r[0] > 0.0 } else { r[0] >= 0.0 };
+    let ok = r.iter().all(|x| x.is_finite())
+        && r[0] <= r[1]
+        && if positive { r[0] > 0.0 } else { r[0] >= 0.0 };
     if ok {
         Ok(r)
     } else {
@@ -84,19 +86,36 @@ impl Requirement {
         let req = &sc.requirement;
         if let Some(b) = req.budget {
             if !(b.is_finite() && b > 0.0) {
-                return Err(ScenarioError::invalid(file, "requirement.budget", b, "must be finite and > 0"));
+                return Err(ScenarioError::invalid(
+                    file,
+                    "requirement.budget",
+                    b,
+                    "must be finite and > 0",
+                ));
             }
         }
-        let accuracy = per_coord::<N>(&req.accuracy, file, "requirement.accuracy", |_| DEFAULT_ACCURACY)?;
+        let accuracy = per_coord::<N>(&req.accuracy, file, "requirement.accuracy", |_| {
+            DEFAULT_ACCURACY
+        })?;
         if let Some((i, a)) = accuracy.iter().enumerate().find(|(_, a)| **a <= 0.0) {
-            return Err(ScenarioError::invalid(file, format!("requirement.accuracy[{i}]"), a, "must be > 0"));
+            return Err(ScenarioError::invalid(
+                file,
+                format!("requirement.accuracy[{i}]"),
+                a,
+                "must be > 0",
+            ));
         }
         let torque_limit = match &req.torque_limit {
             None => None,
             Some(TorqueLimitSpec::Values(v)) => {
                 let t = v.to_array::<N>(file, "requirement.torque_limit")?;
                 if let Some((i, x)) = t.iter().enumerate().find(|(_, x)| **x <= 0.0) {
-                    return Err(ScenarioError::invalid(file, format!("requirement.torque_limit[{i}]"), x, "must be > 0"));
+                    return Err(ScenarioError::invalid(
+                        file,
+                        format!("requirement.torque_limit[{i}]"),
+                        x,
+                        "must be > 0",
+                    ));
                 }
                 Some(t.to_vec())
             }
@@ -121,11 +140,23 @@ impl Requirement {
             CoordinateKind::Angle => 1.0,
             CoordinateKind::Length => 0.1,
         };
-        let e_box = per_coord::<N>(&set.e_box, file, "initial_set.e_box", |i| DEFAULT_E_BOX * unit(i))?;
-        let qd_box = per_coord::<N>(&set.qd_box, file, "initial_set.qd_box", |i| DEFAULT_QD_BOX * unit(i))?;
-        for (f, v) in [("initial_set.e_box", &e_box), ("initial_set.qd_box", &qd_box)] {
+        let e_box = per_coord::<N>(&set.e_box, file, "initial_set.e_box", |i| {
+            DEFAULT_E_BOX * unit(i)
+        })?;
+        let qd_box = per_coord::<N>(&set.qd_box, file, "initial_set.qd_box", |i| {
+            DEFAULT_QD_BOX * unit(i)
+        })?;
+        for (f, v) in [
+            ("initial_set.e_box", &e_box),
+            ("initial_set.qd_box", &qd_box),
+        ] {
             if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| **x < 0.0) {
-                return Err(ScenarioError::invalid(file, format!("{f}[{i}]"), x, "must be >= 0"));
+                return Err(ScenarioError::invalid(
+                    file,
+                    format!("{f}[{i}]"),
+                    x,
+                    "must be >= 0",
+                ));
             }
         }
         let q0 = r.value(0.0);
@@ -151,9 +182,24 @@ impl Requirement {
             initial_error,
             initial_error_source: source,
             initial_velocity: qd_box.to_vec(),
-            nominal_factor: check_range(file, "uncertainty.nominal_factor_range", sc.uncertainty.nominal_factor_range, true)?,
-            disturbance_amplitude: check_range(file, "disturbance.amplitude_range", sc.disturbance.amplitude_range, false)?,
-            disturbance_frequency: check_range(file, "disturbance.frequency_range", sc.disturbance.frequency_range, true)?,
+            nominal_factor: check_range(
+                file,
+                "uncertainty.nominal_factor_range",
+                sc.uncertainty.nominal_factor_range,
+                true,
+            )?,
+            disturbance_amplitude: check_range(
+                file,
+                "disturbance.amplitude_range",
+                sc.disturbance.amplitude_range,
+                false,
+            )?,
+            disturbance_frequency: check_range(
+                file,
+                "disturbance.frequency_range",
+                sc.disturbance.frequency_range,
+                true,
+            )?,
         })
     }
 }

@@ -2,7 +2,9 @@
 //! without a [`Perturbation`] (what a certificate samples), through one code path.
 
 use super::*;
-use crate::sim::{self, ClosedLoop, InitialState, Metrics, ProbeConfig, RunStats, SimConfig, TimeSeries};
+use crate::sim::{
+    self, ClosedLoop, InitialState, Metrics, ProbeConfig, RunStats, SimConfig, TimeSeries,
+};
 use fxt_control::nftsmc::{
     fasmdob_nftsmc, ftc, ftdob_nftsmc, fxtntsmc, nftsmc_fixed_gain, nftsmc_without_observer,
 };
@@ -189,8 +191,20 @@ impl<const N: usize> Experiment<N> {
             config: sc.sim_config(false),
             requirement,
             coordinates: G::COORDINATES.iter().map(|c| c.name.to_string()).collect(),
-            plant_params: params_with(G::URDF_PARAMS, G::PARAM_NAMES, &u.plant_params, file, "plant_params")?,
-            nominal_params: params_with(G::URDF_PARAMS, G::PARAM_NAMES, &u.nominal_params, file, "nominal_params")?,
+            plant_params: params_with(
+                G::URDF_PARAMS,
+                G::PARAM_NAMES,
+                &u.plant_params,
+                file,
+                "plant_params",
+            )?,
+            nominal_params: params_with(
+                G::URDF_PARAMS,
+                G::PARAM_NAMES,
+                &u.nominal_params,
+                file,
+                "nominal_params",
+            )?,
         })
     }
 
@@ -200,7 +214,9 @@ impl<const N: usize> Experiment<N> {
         p: &Perturbation<N>,
         o: &RunOptions,
     ) -> Result<ScenarioRun, RunError> {
-        let f = p.nominal_factor.unwrap_or(self.scenario.uncertainty.nominal_factor);
+        let f = p
+            .nominal_factor
+            .unwrap_or(self.scenario.uncertainty.nominal_factor);
         let ge = |e: GainError| RunError::from(gain_err(&self.file, e));
         let env = Env {
             x: self,
@@ -217,7 +233,10 @@ impl<const N: usize> Experiment<N> {
                 G::parametric(v.as_deref().unwrap_or(G::URDF_PARAMS), k)
                     .expect("one value per parameter")
             };
-            env.dispatch(&model(&self.plant_params, 1.0), &model(&self.nominal_params, f))
+            env.dispatch(
+                &model(&self.plant_params, 1.0),
+                &model(&self.nominal_params, f),
+            )
         }
     }
 }
@@ -232,7 +251,16 @@ pub fn run(sc: &Scenario, file: &str, record: bool) -> Result<ScenarioRun, RunEr
         run_model::<m::Generated, { m::DOF }>(sc, file, &o)
     })
     .unwrap_or_else(|| {
-        Err(ScenarioError::invalid(file, "model", format!("{:?}", sc.model), format!("unknown model; generated models: {}", crate::check::model_names())).into())
+        Err(ScenarioError::invalid(
+            file,
+            "model",
+            format!("{:?}", sc.model),
+            format!(
+                "unknown model; generated models: {}",
+                crate::check::model_names()
+            ),
+        )
+        .into())
     })
 }
 

@@ -622,7 +622,6 @@ impl Default for OutputSpec {
     }
 }
 
-
 /// `[requirement]`: what the gains must achieve.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

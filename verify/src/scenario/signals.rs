@@ -88,8 +88,8 @@ pub fn model_disturbance<G: GeneratedModel<N>, const N: usize>(r: &Harmonic<N>) 
     let h0 = G::specialized().mass_matrix(&r.value(0.0));
     let mut d = Harmonic::<N>::ZERO;
     d.omega = 0.25;
-    for i in 0..N {
-        let big_d = DEFAULT_DISTURBANCE_ACCELERATION * h0[i][i];
+    for (i, row) in h0.iter().enumerate() {
+        let big_d = DEFAULT_DISTURBANCE_ACCELERATION * row[i];
         let (s, c) = phase(i, N).sin_cos();
         d.offset[i] = big_d;
         d.a_sin[i] = 0.375 * big_d * c;

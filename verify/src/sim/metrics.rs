@@ -84,16 +84,27 @@ impl ProbeConfig {
             ("window_start", &self.window_start),
         ] {
             if v.len() != n {
-                return Err(format!("probe {name} has {} values for {n} coordinates", v.len()));
+                return Err(format!(
+                    "probe {name} has {} values for {n} coordinates",
+                    v.len()
+                ));
             }
             let positive = name != "window_start";
-            if let Some(x) = v.iter().find(|x| x.is_nan() || **x < 0.0 || (positive && **x == 0.0)) {
-                return Err(format!("probe {name} value {x} must be {}", if positive { "> 0" } else { ">= 0" }));
+            if let Some(x) = v
+                .iter()
+                .find(|x| x.is_nan() || **x < 0.0 || (positive && **x == 0.0))
+            {
+                return Err(format!(
+                    "probe {name} value {x} must be {}",
+                    if positive { "> 0" } else { ">= 0" }
+                ));
             }
         }
         let (a, b) = self.steady_window;
         if !(a >= 0.0 && a <= b) {
-            return Err(format!("probe steady window [{a}, {b}) must have 0 <= start <= end"));
+            return Err(format!(
+                "probe steady window [{a}, {b}) must have 0 <= start <= end"
+            ));
         }
         Ok(())
     }
@@ -123,6 +134,8 @@ pub struct ProbeResult {
     pub steady_mean_abs_error: Option<Vec<f64>>,
     /// Max `|eᵢ|` over the steady window.
     pub steady_max_abs_error: Option<Vec<f64>>,
+    /// Mean `|τᵢ|` over the steady window.
+    pub steady_mean_abs_torque: Option<Vec<f64>>,
 }
 
 /// The rate and the jump of a sampled signal at time scale `Δ`
@@ -146,7 +159,15 @@ pub struct RateMeter {
 impl RateMeter {
     /// A meter at time scale `scale` from `start` on.
     pub fn new(scale: f64, start: f64) -> Self {
-        Self { scale, start, anchor: None, lo: 0.0, hi: 0.0, rate: 0.0, jump: 0.0 }
+        Self {
+            scale,
+            start,
+            anchor: None,
+            lo: 0.0,
+            hi: 0.0,
+            rate: 0.0,
+            jump: 0.0,
+        }
     }
 
     /// Adds the sample `x(t)` (increasing `t`).
@@ -186,12 +207,15 @@ struct Probe<const N: usize> {
     prev: Option<(f64, [f64; N])>,
     sum_e: [f64; N],
     max_e: [f64; N],
+    sum_tau: [f64; N],
     w_e: f64,
 }
 
 impl<const N: usize> Probe<N> {
     fn new(cfg: ProbeConfig) -> Self {
-        let rate = core::array::from_fn(|i| RateMeter::new(crate::bounds::PREMISE_TIME_SCALE, cfg.window_start[i]));
+        let rate = core::array::from_fn(|i| {
+            RateMeter::new(crate::bounds::PREMISE_TIME_SCALE, cfg.window_start[i])
+        });
         Self {
             cfg,
             last_e: [0.0; N],
@@ -205,6 +229,7 @@ impl<const N: usize> Probe<N> {
             prev: None,
             sum_e: [0.0; N],
             max_e: [0.0; N],
+            sum_tau: [0.0; N],
             w_e: 0.0,
         }
     }
@@ -221,6 +246,7 @@ impl<const N: usize> Probe<N> {
             if steady {
                 self.sum_e[i] += w * ae;
                 self.max_e[i] = self.max_e[i].max(ae);
+                self.sum_tau[i] += w * x.tau[i].abs();
             }
             if t >= c.window_start[i] {
                 self.sup_t[i] = self.sup_t[i].max(x.t_true[i].abs());
@@ -232,26 +258,26 @@ impl<const N: usize> Probe<N> {
         }
         if let Some(sigma) = x.est_err {
             self.has_sigma = true;
-            for i in 0..N {
-                if sigma[i].abs() > c.sigma_region[i] {
-                    self.last_sigma[i] = t;
+            for ((last, x), r) in self.last_sigma.iter_mut().zip(sigma).zip(&c.sigma_region) {
+                if x.abs() > *r {
+                    *last = t;
                 }
             }
         }
         if let Some(s) = x.s {
             self.has_s = true;
-            for i in 0..N {
-                if s[i].abs() > c.s_region[i] {
-                    self.last_s[i] = t;
+            for ((last, x), r) in self.last_s.iter_mut().zip(s).zip(&c.s_region) {
+                if x.abs() > *r {
+                    *last = t;
                 }
             }
         }
         if let Some((t0, t_prev)) = &self.prev {
             if t > *t0 {
-                for i in 0..N {
-                    if *t0 >= c.window_start[i] {
-                        let rate = ((x.t_true[i] - t_prev[i]) / (t - t0)).abs();
-                        self.sup_pointwise[i] = self.sup_pointwise[i].max(rate);
+                let pairs = x.t_true.iter().zip(t_prev).zip(&c.window_start);
+                for (sup, ((now, prev), start)) in self.sup_pointwise.iter_mut().zip(pairs) {
+                    if *t0 >= *start {
+                        *sup = sup.max(((now - prev) / (t - t0)).abs());
                     }
                 }
             }
@@ -260,7 +286,9 @@ impl<const N: usize> Probe<N> {
     }
 
     fn finish(&self) -> ProbeResult {
-        let steady = (self.w_e > 0.0).then(|| self.sum_e.iter().map(|s| s / self.w_e).collect());
+        let mean =
+            |v: &[f64; N]| (self.w_e > 0.0).then(|| v.iter().map(|s| s / self.w_e).collect());
+        let steady = mean(&self.sum_e);
         ProbeResult {
             settling_time: self.last_e.to_vec(),
             observer_time: self.has_sigma.then(|| self.last_sigma.to_vec()),
@@ -271,6 +299,7 @@ impl<const N: usize> Probe<N> {
             sup_t_rate_pointwise: self.sup_pointwise.to_vec(),
             steady_mean_abs_error: steady,
             steady_max_abs_error: (self.w_e > 0.0).then(|| self.max_e.to_vec()),
+            steady_mean_abs_torque: mean(&self.sum_tau),
         }
     }
 }
@@ -279,6 +308,8 @@ impl<const N: usize> Probe<N> {
 pub(crate) struct ProbeSample<'a, const N: usize> {
     /// Tracking error `e`.
     pub e: &'a [f64; N],
+    /// Applied torque `τ`.
+    pub tau: &'a [f64; N],
     /// Exact lumped disturbance `T`.
     pub t_true: &'a [f64; N],
     /// `T − T̂`, if the controller has an observer.

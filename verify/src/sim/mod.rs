@@ -60,7 +60,9 @@ pub mod ode;
 pub mod series;
 
 pub use error::{SimError, StateReport};
-pub use metrics::{MetricWindows, Metrics, MetricsAccumulator, ProbeConfig, ProbeResult, RateMeter};
+pub use metrics::{
+    MetricWindows, Metrics, MetricsAccumulator, ProbeConfig, ProbeResult, RateMeter,
+};
 pub use ode::{Dopri5Options, OdeState};
 pub use series::{Record, TimeSeries};
 
@@ -467,6 +469,7 @@ where
             let s = self.cl.controller.diagnostics(&m, &r, x).s;
             let sample = metrics::ProbeSample {
                 e: &e,
+                tau,
                 t_true: &t_true,
                 est_err: est.as_ref(),
                 s: s.as_ref(),

@@ -23,9 +23,10 @@
 //! premise re-estimated for them, and so on until it stops growing. Then `verify certify`
 //! runs the result (64 samples by default). If a run exceeds the premise, the bounds are
 //! raised to what the runs measured times [`MEASURED_MARGIN`] and the gains synthesised
-//! again; a torque limit exceeded raises the effort weights of the gains that drive the
-//! peak torque. The gains and the certificate are written only when the certificate
-//! passes; otherwise the report says what was tried and the closest requirement met.
+//! again. A torque limit is checked by the certificate; when the runs exceed it the
+//! synthesis stops and reports the peak torque the gains need. The gains and the
+//! certificate are written only when the certificate passes; otherwise the report says
+//! what was tried and the closest requirement met.
 
 pub mod conic;
 pub mod program;
@@ -69,6 +70,11 @@ pub struct ExponentGrid {
     /// `(b₁, g₁)` of (13)–(14).
     pub surface: &'static [(f64, f64)],
 }
+
+/// Relative growth of the a-priori premise that makes a round synthesise again.
+const ESTIMATE_TOLERANCE: f64 = 0.05;
+/// At most this many such rounds.
+const ESTIMATE_ROUNDS: usize = 2;
 
 /// The values each proof constant is searched over.
 pub const CONSTANT_GRID: [f64; 3] = [0.3, 0.5, 0.7];
@@ -179,10 +185,15 @@ pub enum SynthError {
 /// docs); the notes say what moved.
 pub fn prepare_template<const N: usize>(t: &mut PaperGains<N>, accuracy: &[f64]) -> Vec<String> {
     let mut notes = Vec::new();
-    for i in 0..N {
-        let lim = bounds::b1_limit(t.surface.g2[i]);
-        t.surface.big_b1[i] = 0.5 * lim;
-        t.surface.omega_e[i] = accuracy[i];
+    let s = &mut t.surface;
+    for ((b1, g2), (omega, eps)) in s
+        .big_b1
+        .iter_mut()
+        .zip(&s.g2)
+        .zip(s.omega_e.iter_mut().zip(accuracy))
+    {
+        *b1 = 0.5 * bounds::b1_limit(*g2);
+        *omega = *eps;
     }
     notes.push("B1 at half its bound 2(g2-1)/pi, omega_e at the accuracy target".into());
     notes
@@ -224,7 +235,14 @@ fn solve_carriers(p: &Problem) -> Option<(Solved, Carrier)> {
     let start = p.start();
     [Carrier::Linear, Carrier::LowPower]
         .into_iter()
-        .filter_map(|carrier| Problem { carrier, ..p.clone() }.solve(&start).map(|s| (s, carrier)))
+        .filter_map(|carrier| {
+            Problem {
+                carrier,
+                ..p.clone()
+            }
+            .solve(&start)
+            .map(|s| (s, carrier))
+        })
         .min_by(|a, b| a.0.effort.total_cmp(&b.0.effort))
 }
 
@@ -298,8 +316,13 @@ fn resolve_all<const N: usize>(
     fixed
         .par_iter()
         .map(|c| {
-            let (solved, carrier) = solve_carriers(&problem(t, c.index, c.exponents, k, premise, x, o))?;
-            Some(CoordinateResult { solved, carrier, ..c.clone() })
+            let (solved, carrier) =
+                solve_carriers(&problem(t, c.index, c.exponents, k, premise, x, o))?;
+            Some(CoordinateResult {
+                solved,
+                carrier,
+                ..c.clone()
+            })
         })
         .collect::<Option<Vec<_>>>()
 }
@@ -372,11 +395,24 @@ fn raise(a: &DisturbanceBounds, b: &DisturbanceBounds) -> DisturbanceBounds {
 }
 
 /// The a-priori premise of gains `g` under constants `k`.
-fn estimate<G: GeneratedModel<N>, const N: usize>(x: &Experiment<N>, g: &PaperGains<N>, k: &ProofConstants) -> DisturbanceBounds {
+fn estimate<G: GeneratedModel<N>, const N: usize>(
+    x: &Experiment<N>,
+    g: &PaperGains<N>,
+    k: &ProofConstants,
+) -> DisturbanceBounds {
     let b = bounds::bounds(g, k);
-    let window = (0..N).map(|i| b.observer.tightest[i] + b.reaching.tightest[i]).fold(0.0, f64::max);
-    let settle = b.settling_of(bounds::Variant::Tightest).into_iter().fold(0.0, f64::max);
-    let t_end = x.scenario.duration.min(2.0 * (window + settle) + 1.0).max(window);
+    let window = (0..N)
+        .map(|i| b.observer.tightest[i] + b.reaching.tightest[i])
+        .fold(0.0, f64::max);
+    let settle = b
+        .settling_of(bounds::Variant::Tightest)
+        .into_iter()
+        .fold(0.0, f64::max);
+    let t_end = x
+        .scenario
+        .duration
+        .min(2.0 * (window + settle) + 1.0)
+        .max(window);
     premise::estimate(&G::specialized(), x, g, window, t_end).bounds
 }
 
@@ -390,33 +426,55 @@ pub fn synthesize<G: GeneratedModel<N>, const N: usize>(
 ) -> Result<Synthesis<N>, SynthError> {
     let started = std::time::Instant::now();
     let Some(budget) = x.requirement.budget else {
-        return Err(SynthError::Option("a settling budget is required (--budget or requirement.budget)".into()));
+        return Err(SynthError::Option(
+            "a settling budget is required (--budget or requirement.budget)".into(),
+        ));
     };
     validate(o)?;
     let mut t = *template;
     let notes = prepare_template(&mut t, &x.requirement.accuracy);
     let mut premise = estimate::<G, N>(x, &t, &o.constants);
     let mut source = "estimated for the template".to_string();
-    let mut weights = o.weights;
     let mut rounds = Vec::new();
+    let mut a_priori = 0;
     let mut last: Option<(ProofConstants, Vec<CoordinateResult>)> = None;
     for _ in 0..o.rounds.max(1) {
-        let oo = SynthOptions { weights, ..o.clone() };
-        let Some((k, r)) = solve_with_constants(&t, &premise, x, &oo) else {
-            rounds.push(Round { premise: premise.clone(), source: source.clone(), constants: o.constants, effort: None, certificate_failures: vec![] });
+        let Some((k, r)) = solve_with_constants(&t, &premise, x, o) else {
+            rounds.push(Round {
+                premise: premise.clone(),
+                source: source.clone(),
+                constants: o.constants,
+                effort: None,
+                certificate_failures: vec![],
+            });
             break;
         };
         let g = assemble(&t, &r);
-        let mut round = Round { premise: premise.clone(), source: source.clone(), constants: k, effort: Some(effort(&r)), certificate_failures: vec![] };
-        // The premise of the new gains, a priori.
-        let est = estimate::<G, N>(x, &g, &k);
-        let grew = |e: &[f64], p: &[f64]| e.iter().zip(p).any(|(e, p)| e > p);
-        if grew(&est.t_rate_max, &premise.t_rate_max) || grew(&est.t_jump, &premise.t_jump) {
-            premise = raise(&premise, &est);
-            source = "estimated for the previous round's gains".into();
-            rounds.push(round);
-            last = Some((k, r));
-            continue;
+        let mut round = Round {
+            premise: premise.clone(),
+            source: source.clone(),
+            constants: k,
+            effort: Some(effort(&r)),
+            certificate_failures: vec![],
+        };
+        // The premise of the new gains, a priori: if it grew by more than
+        // ESTIMATE_TOLERANCE, synthesise again (at most ESTIMATE_ROUNDS times); smaller
+        // changes are left to the certificate, which measures the premise itself.
+        if a_priori < ESTIMATE_ROUNDS {
+            let est = estimate::<G, N>(x, &g, &k);
+            let grew = |e: &[f64], p: &[f64]| {
+                e.iter()
+                    .zip(p)
+                    .any(|(e, p)| *e > p * (1.0 + ESTIMATE_TOLERANCE))
+            };
+            if grew(&est.t_rate_max, &premise.t_rate_max) || grew(&est.t_jump, &premise.t_jump) {
+                premise = raise(&premise, &est);
+                source = "estimated for the previous round's gains".into();
+                rounds.push(round);
+                last = Some((k, r));
+                a_priori += 1;
+                continue;
+            }
         }
         let file = GainFile {
             gains: g,
@@ -432,12 +490,37 @@ pub fn synthesize<G: GeneratedModel<N>, const N: usize>(
             rounds.push(round);
             return Ok(done(Some(file), r, rounds, None, None, notes, started));
         }
-        std::fs::write(work, gains_file::file_to_toml(&file, &[])).map_err(|source| certify::CertifyError::Io { path: work.display().to_string(), source })?;
-        let sweep = SweepOptions { samples: o.samples, seed: o.seed, shard: (0, 1) };
-        let cert = certify::certify_model::<G, N>(&x.scenario, &x.file, work, &sweep, &CheckOptions::default())?;
+        std::fs::write(
+            work,
+            gains_file::file_to_toml(&file, &header(x, &r, o, &premise, &source)),
+        )
+        .map_err(|source| certify::CertifyError::Io {
+            path: work.display().to_string(),
+            source,
+        })?;
+        let sweep = SweepOptions {
+            samples: o.samples,
+            seed: o.seed,
+            shard: (0, 1),
+        };
+        let cert = certify::certify_model::<G, N>(
+            &x.scenario,
+            &x.file,
+            work,
+            &sweep,
+            &CheckOptions::default(),
+        )?;
         if cert.ok {
             rounds.push(round);
-            return Ok(done(Some(file), r, rounds, Some(cert), None, notes, started));
+            return Ok(done(
+                Some(file),
+                r,
+                rounds,
+                Some(cert),
+                None,
+                notes,
+                started,
+            ));
         }
         round.certificate_failures = cert.failures.clone();
         rounds.push(round);
@@ -450,18 +533,27 @@ pub fn synthesize<G: GeneratedModel<N>, const N: usize>(
         premise = raise(&premise, &measured);
         source = format!("raised to the certificate's measured maxima x {MEASURED_MARGIN}");
         if let Some(lim) = &x.requirement.torque_limit {
-            if cert.measured.max_abs_torque.iter().zip(lim).any(|(m, l)| m > l) {
-                for j in 3..9 {
-                    weights[j] *= 4.0;
-                }
-                source.push_str("; torque limit exceeded: weights of K4, L1, L2, K1, K2, K3 x 4");
+            if cert
+                .measured
+                .max_abs_torque
+                .iter()
+                .zip(lim)
+                .any(|(m, l)| m > l)
+            {
+                // More premise rounds do not lower the peak torque: stop and report it.
+                last = Some((k, r));
+                break;
             }
         }
         last = Some((k, r));
     }
     // The closest budget only where the program itself failed (not the certificate).
     let infeasible = rounds.last().is_some_and(|r| r.effort.is_none());
-    let closest = if infeasible { closest_budget(&t, &premise, x, o, budget) } else { None };
+    let closest = if infeasible {
+        closest_budget(&t, &premise, x, o, budget)
+    } else {
+        None
+    };
     let r = last.map(|l| l.1).unwrap_or_default();
     Ok(done(None, r, rounds, None, closest, notes, started))
 }
@@ -475,7 +567,15 @@ fn done<const N: usize>(
     notes: Vec<String>,
     started: std::time::Instant,
 ) -> Synthesis<N> {
-    Synthesis { file, coordinates: r, rounds, certificate, closest_budget, notes, seconds: started.elapsed().as_secs_f64() }
+    Synthesis {
+        file,
+        coordinates: r,
+        rounds,
+        certificate,
+        closest_budget,
+        notes,
+        seconds: started.elapsed().as_secs_f64(),
+    }
 }
 
 /// The smallest budget (doubling, then bisection to 2 %) that the program meets with the
@@ -487,7 +587,11 @@ fn closest_budget<const N: usize>(
     o: &SynthOptions,
     budget: f64,
 ) -> Option<f64> {
-    let fast = SynthOptions { search_exponents: false, search_constants: false, ..o.clone() };
+    let fast = SynthOptions {
+        search_exponents: false,
+        search_constants: false,
+        ..o.clone()
+    };
     let feasible = |b: f64| {
         let mut y = x.clone();
         y.requirement.budget = Some(b);
@@ -515,13 +619,22 @@ fn closest_budget<const N: usize>(
 fn validate(o: &SynthOptions) -> Result<(), SynthError> {
     let [lo, hi] = o.gain_box;
     if !(lo > 0.0 && hi > lo && hi.is_finite()) {
-        return Err(SynthError::Option(format!("gain box [{lo}, {hi}]: need 0 < min < max < inf")));
+        return Err(SynthError::Option(format!(
+            "gain box [{lo}, {hi}]: need 0 < min < max < inf"
+        )));
     }
-    if o.weights.iter().any(|w| !(w.is_finite() && *w >= 0.0)) || o.weights.iter().all(|w| *w == 0.0) {
-        return Err(SynthError::Option("weights must be finite, >= 0 and not all 0".into()));
+    if o.weights.iter().any(|w| !(w.is_finite() && *w >= 0.0))
+        || o.weights.iter().all(|w| *w == 0.0)
+    {
+        return Err(SynthError::Option(
+            "weights must be finite, >= 0 and not all 0".into(),
+        ));
     }
     if let Some(c) = o.constants.checks().into_iter().find(|c| !c.ok) {
-        return Err(SynthError::Option(format!("{} = {}: {}", c.name, c.value, c.requirement)));
+        return Err(SynthError::Option(format!(
+            "{} = {}: {}",
+            c.name, c.value, c.requirement
+        )));
     }
     Ok(())
 }
@@ -537,7 +650,12 @@ pub fn synthesize_file(
     out: Option<&Path>,
 ) -> Result<serde_json::Value, SynthError> {
     let r = fxt_generated::with_model!(sc.model.as_str(), m => synthesize_and_write::<m::Generated, { m::DOF }>(sc, label, template, o, out));
-    r.ok_or_else(|| SynthError::Check(CheckError::UnknownModel(sc.model.clone(), crate::check::model_names())))?
+    r.ok_or_else(|| {
+        SynthError::Check(CheckError::UnknownModel(
+            sc.model.clone(),
+            crate::check::model_names(),
+        ))
+    })?
 }
 
 /// [`synthesize_file`] for model `G`.
@@ -553,18 +671,47 @@ pub fn synthesize_and_write<G: GeneratedModel<N>, const N: usize>(
         Some(p) => gains_file::load::<N>(p, G::NAME).map_err(CheckError::from)?,
         None => crate::scenario::default_gains::<N>(),
     };
-    let work: PathBuf = out.map(|p| p.with_extension("candidate.toml")).unwrap_or_else(|| std::env::temp_dir().join(format!("fxt-synth-{}.toml", std::process::id())));
-    let s = synthesize::<G, N>(&x, &t, o, &work)?;
-    let _ = std::fs::remove_file(&work);
+    // Candidates are written next to `out` (or into the temporary folder) and certified
+    // there; a passing one is renamed to `out`, so the certificate names the file it
+    // certified and its SHA-256 matches.
+    let work: PathBuf = out
+        .map(|p| p.with_extension("candidate.toml"))
+        .unwrap_or_else(|| {
+            std::env::temp_dir().join(format!("fxt-synth-{}.toml", std::process::id()))
+        });
+    let mut s = synthesize::<G, N>(&x, &t, o, &work)?;
     let mut written = Vec::new();
-    if let (Some(f), Some(out)) = (&s.file, out) {
-        let header = header(&x, &s, o);
-        std::fs::write(out, gains_file::file_to_toml(f, &header)).map_err(|source| certify::CertifyError::Io { path: out.display().to_string(), source })?;
-        written.push(out.display().to_string());
-        if let Some(c) = &s.certificate {
-            let cp = out.with_extension("certificate.json");
-            certify::write_atomic(&cp, c)?;
-            written.push(cp.display().to_string());
+    match (&s.file, out) {
+        (Some(f), Some(out)) => {
+            let io = |source| certify::CertifyError::Io {
+                path: out.display().to_string(),
+                source,
+            };
+            if s.certificate.is_some() {
+                std::fs::rename(&work, out).map_err(io)?;
+            } else {
+                let last = s.rounds.last().map(|r| r.source.as_str()).unwrap_or("");
+                let premise = f.premise.clone().unwrap_or(DisturbanceBounds {
+                    t_max: vec![],
+                    t_rate_max: vec![],
+                    t_jump: vec![],
+                });
+                std::fs::write(
+                    out,
+                    gains_file::file_to_toml(f, &header(&x, &s.coordinates, o, &premise, last)),
+                )
+                .map_err(io)?;
+            }
+            written.push(out.display().to_string());
+            if let Some(c) = &mut s.certificate {
+                c.gains_file = out.display().to_string();
+                let cp = out.with_extension("certificate.json");
+                certify::write_atomic(&cp, c)?;
+                written.push(cp.display().to_string());
+            }
+        }
+        _ => {
+            let _ = std::fs::remove_file(&work);
         }
     }
     Ok(serde_json::json!({
@@ -586,14 +733,32 @@ pub fn synthesize_and_write<G: GeneratedModel<N>, const N: usize>(
 /// `section.key → values` of every gain the synthesis sets.
 fn decision_table<const N: usize>(g: &PaperGains<N>) -> serde_json::Value {
     let mut m = serde_json::Map::new();
-    for (sec, key) in GAINS.iter().chain(&[("observer", "eta"), ("observer", "gamma"), ("reaching", "v1"), ("reaching", "v2"), ("surface", "b1"), ("surface", "g1"), ("surface", "B1"), ("surface", "omega_e")]) {
+    for (sec, key) in GAINS.iter().chain(&[
+        ("observer", "eta"),
+        ("observer", "gamma"),
+        ("reaching", "v1"),
+        ("reaching", "v2"),
+        ("surface", "b1"),
+        ("surface", "g1"),
+        ("surface", "B1"),
+        ("surface", "omega_e"),
+    ]) {
         let idx = gains_file::field_index(sec, key).expect("known key");
-        m.insert(format!("{sec}.{key}"), serde_json::json!(gains_file::field(g, idx).to_vec()));
+        m.insert(
+            format!("{sec}.{key}"),
+            serde_json::json!(gains_file::field(g, idx).to_vec()),
+        );
     }
     serde_json::Value::Object(m)
 }
 
-fn header<const N: usize>(x: &Experiment<N>, s: &Synthesis<N>, o: &SynthOptions) -> Vec<String> {
+fn header<const N: usize>(
+    x: &Experiment<N>,
+    coordinates: &[CoordinateResult],
+    o: &SynthOptions,
+    premise: &DisturbanceBounds,
+    source: &str,
+) -> Vec<String> {
     let cmd: Vec<String> = std::env::args().collect();
     let mut h = vec![
         format!("Synthesized by: {}", cmd.join(" ")),
@@ -603,14 +768,18 @@ fn header<const N: usize>(x: &Experiment<N>, s: &Synthesis<N>, o: &SynthOptions)
         ),
         format!("Effort weights {:?} on {:?}", o.weights, GAINS.map(|g| g.1)),
     ];
-    for c in &s.coordinates {
+    h.push(format!(
+        "Premise ({source}): rate of T <= {:?}, jump <= {:?}",
+        premise.t_rate_max, premise.t_jump
+    ));
+    for c in coordinates {
         h.push(format!(
             "coordinate {} ({}): settling bound {:.4} s, region {:.3e}, reaching region carried by {:?}, exponents {:?}",
             c.index, c.name, c.solved.settling, c.solved.region, c.carrier, c.exponents
         ));
     }
-    if let Some(c) = &s.certificate {
-        h.push(format!("Certificate: {} runs, PASS; measured settling {:?} s", c.runs.len(), c.measured.settling));
-    }
+    h.push(
+        "Certified by the certificate file next to this one (verify certify re-runs it).".into(),
+    );
     h
 }

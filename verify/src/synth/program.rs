@@ -135,7 +135,11 @@ fn grid(a: f64, c: f64) -> Vec<(f64, f64)> {
     (0..w.len())
         .map(|j| {
             let left = if j > 0 { w[j] - w[j - 1] } else { 0.0 };
-            let right = if j + 1 < w.len() { w[j + 1] - w[j] } else { 0.0 };
+            let right = if j + 1 < w.len() {
+                w[j + 1] - w[j]
+            } else {
+                0.0
+            };
             (w[j], 0.5 * (left + right))
         })
         .collect()
@@ -144,7 +148,10 @@ fn grid(a: f64, c: f64) -> Vec<(f64, f64)> {
 /// `(L/(k))∫₀¹ dw/(A·L·w + C)` as terms (`A = None`: `L/(k·C)`).
 fn part(a: Option<&Lin>, c: &Lin, len: f64, k: f64, x: &[f64]) -> Vec<Term> {
     match a {
-        None => vec![Term::Recip { w: len / k, den: c.clone() }],
+        None => vec![Term::Recip {
+            w: len / k,
+            den: c.clone(),
+        }],
         Some(a) => grid(len * eval(a, x), eval(c, x))
             .into_iter()
             .map(|(wj, om)| Term::Recip {
@@ -160,14 +167,32 @@ impl LinSystem {
     fn tightest_terms(&self, x: &[f64]) -> Vec<Term> {
         let (b0, c0) = (eval(&self.b, x), eval(&self.c, x));
         let v = (c0 / b0).powf(1.0 / (self.p - self.q));
-        let mut t = part(self.a.as_ref(), &self.c, v.powf(1.0 - self.q), 1.0 - self.q, x);
-        t.extend(part(self.a.as_ref(), &self.b, v.powf(1.0 - self.p), self.p - 1.0, x));
+        let mut t = part(
+            self.a.as_ref(),
+            &self.c,
+            v.powf(1.0 - self.q),
+            1.0 - self.q,
+            x,
+        );
+        t.extend(part(
+            self.a.as_ref(),
+            &self.b,
+            v.powf(1.0 - self.p),
+            self.p - 1.0,
+            x,
+        ));
         t
     }
 
     /// The same system with one coefficient scaled (`which`: 0 = a, 1 = b, 2 = c).
     fn with_factor(&self, which: usize, k: f64) -> Self {
-        let s = |l: &Lin, j: usize| if j == which { combine(&[(k, l)]) } else { l.clone() };
+        let s = |l: &Lin, j: usize| {
+            if j == which {
+                combine(&[(k, l)])
+            } else {
+                l.clone()
+            }
+        };
         Self {
             a: self.a.as_ref().map(|a| s(a, 0)),
             b: s(&self.b, 1),
@@ -205,7 +230,12 @@ impl Problem {
 
     /// The true (tightest) settling bound and sliding region of gains `g`.
     pub fn truth(&self, g: &[f64; 9]) -> (f64, f64) {
-        let (chain, _, _) = bounds::accuracy_chain(&self.gains_of(g), &self.constants, &self.premise, &[self.accuracy]);
+        let (chain, _, _) = bounds::accuracy_chain(
+            &self.gains_of(g),
+            &self.constants,
+            &self.premise,
+            &[self.accuracy],
+        );
         let c = &chain.coordinates[0];
         (c.settling_bound, c.sliding_region)
     }
@@ -264,7 +294,13 @@ impl Problem {
             c: g(SK3, fkg),
             q: 0.5 * (sf.g1[0] + 1.0),
         };
-        let e2 = LinSystem { a: None, b: g(SK2, k.eta_s * fkb), p: e1.p, c: g(SK3, k.eta_s * fkg), q: e1.q };
+        let e2 = LinSystem {
+            a: None,
+            b: g(SK2, k.eta_s * fkb),
+            p: e1.p,
+            c: g(SK3, k.eta_s * fkg),
+            q: e1.q,
+        };
         let budget = self.budget;
         for which in 0..3 {
             let tr = obs.with_factor(which, k.rho_v).tightest_terms(&x_ref);
@@ -277,7 +313,10 @@ impl Problem {
         pr.sum_leq(&e2.tightest_terms(&x_ref), te, budget, &x_ref);
         pr.leq(vec![(tv, 2.0), (tm, 2.0), (te, 1.0)], 1.0 - 1e-7);
         self.region_constraint(&mut pr, &z, &s, refg);
-        let norm: f64 = (0..9).map(|j| self.weights[j] * s[j]).sum::<f64>().max(1e-300);
+        let norm: f64 = (0..9)
+            .map(|j| self.weights[j] * s[j])
+            .sum::<f64>()
+            .max(1e-300);
         for j in 0..9 {
             pr.c[z[j]] = self.weights[j] * s[j] / norm;
         }
@@ -302,8 +341,13 @@ impl Problem {
         };
         // G = K₁ε + K₂ε^{b₁} + K₃ε^{g₁}, each factor normalised at the reference.
         let gcoef = [eps, eps.powf(sf.b1[0]), eps.powf(sf.g1[0])];
-        let g0: f64 = (0..3).map(|j| gcoef[j] * refg[SK1 + j]).sum::<f64>().max(1e-300);
-        let g_lin: Lin = (0..3).map(|j| (z[SK1 + j], gcoef[j] * s[SK1 + j] / g0)).collect();
+        let g0: f64 = (0..3)
+            .map(|j| gcoef[j] * refg[SK1 + j])
+            .sum::<f64>()
+            .max(1e-300);
+        let g_lin: Lin = (0..3)
+            .map(|j| (z[SK1 + j], gcoef[j] * s[SK1 + j] / g0))
+            .collect();
         let (ks0, x0) = (refg[KS].max(1e-300), refg[x].max(1e-300));
         let delta = self.premise.jump(0);
         // σ̄ = χ/((1−ρ)K_s) + 2δ ≤ allowed: χ/((1−ρ)K_s) ≤ allowed/2 and 2δ ≤ allowed/2.
@@ -316,7 +360,8 @@ impl Problem {
         pr.power_at_least(&vec![(u, 1.0)], &g_lin, rhs, alpha);
         if delta > 0.0 {
             // 2δ ≤ allowed/2, allowed = χ/((1−ρ)C)·X·G^v: X·G^v ≥ 4δ(1−ρ)C/χ.
-            let rhs = (4.0 * delta * (1.0 - k.rho_v) * c / chi / (x0 * g0.powf(v))).powf(1.0 / (1.0 + v));
+            let rhs =
+                (4.0 * delta * (1.0 - k.rho_v) * c / chi / (x0 * g0.powf(v))).powf(1.0 / (1.0 + v));
             pr.power_at_least(&vec![(z[x], s[x] / x0)], &g_lin, rhs, 1.0 / (1.0 + v));
         }
     }
@@ -331,7 +376,10 @@ impl Problem {
             let (pr, lay) = self.build(&refg);
             let sol = pr.solve();
             iterations += sol.iterations;
-            if !matches!(sol.status, SolverStatus::Solved | SolverStatus::AlmostSolved) {
+            if !matches!(
+                sol.status,
+                SolverStatus::Solved | SolverStatus::AlmostSolved
+            ) {
                 break;
             }
             let gains: [f64; 9] = core::array::from_fn(|j| {
@@ -342,9 +390,18 @@ impl Problem {
                 break;
             }
             let effort = (0..9).map(|j| self.weights[j] * gains[j]).sum::<f64>();
-            let converged = best.as_ref().is_some_and(|b| (b.effort - effort).abs() <= 1e-4 * effort);
+            let converged = best
+                .as_ref()
+                .is_some_and(|b| (b.effort - effort).abs() <= 1e-4 * effort);
             if best.as_ref().is_none_or(|b| effort < b.effort) {
-                best = Some(Solved { gains, effort, settling, region, cones: pr.n_cones, iterations });
+                best = Some(Solved {
+                    gains,
+                    effort,
+                    settling,
+                    region,
+                    cones: pr.n_cones,
+                    iterations,
+                });
             }
             if converged {
                 break;

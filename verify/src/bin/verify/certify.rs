@@ -45,7 +45,10 @@ pub fn table2_gains() -> PathBuf {
 fn parse_shard(s: &str) -> Result<(usize, usize), CertifyError> {
     let bad = || CertifyError::Option(format!("--shard {s:?}: expected i/N with 0 <= i < N"));
     let (i, n) = s.split_once('/').ok_or_else(bad)?;
-    let (i, n): (usize, usize) = (i.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
+    let (i, n): (usize, usize) = (
+        i.trim().parse().map_err(|_| bad())?,
+        n.trim().parse().map_err(|_| bad())?,
+    );
     if n == 0 || i >= n {
         return Err(bad());
     }
@@ -58,7 +61,12 @@ impl CertifyArgs {
         Ok(SweepOptions {
             samples: self.samples,
             seed: self.seed,
-            shard: self.shard.as_deref().map(parse_shard).transpose()?.unwrap_or((0, 1)),
+            shard: self
+                .shard
+                .as_deref()
+                .map(parse_shard)
+                .transpose()?
+                .unwrap_or((0, 1)),
         })
     }
 
@@ -69,7 +77,8 @@ impl CertifyArgs {
             s.set.push(format!("duration={}", toml::Value::Float(d)));
         }
         if let Some(dt) = self.dt {
-            s.set.push(format!("simulation.dt={}", toml::Value::Float(dt)));
+            s.set
+                .push(format!("simulation.dt={}", toml::Value::Float(dt)));
         }
         s
     }

@@ -21,17 +21,20 @@ pub struct ScenarioArgs {
     #[arg(long)]
     pub budget: Option<f64>,
     /// Accuracy target (rad or m): one value or one per coordinate (`requirement.accuracy`).
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub accuracy: Option<Vec<f64>>,
     /// Torque limit (N m or N): one value, one per coordinate, or `urdf` for the URDF's
     /// <limit effort> (`requirement.torque_limit`).
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub torque_limit: Option<Vec<String>>,
 }
 
 /// One value as a TOML number (it applies to every coordinate), several as an array.
 fn toml_list(v: &[f64]) -> String {
-    let parts: Vec<String> = v.iter().map(|x| toml::Value::Float(*x).to_string()).collect();
+    let parts: Vec<String> = v
+        .iter()
+        .map(|x| toml::Value::Float(*x).to_string())
+        .collect();
     match parts.len() {
         1 => parts[0].clone(),
         _ => format!("[{}]", parts.join(", ")),
@@ -80,14 +83,14 @@ pub struct BoundArgs {
     pub eta_s: Option<f64>,
     /// Bound on |T| (Assumption 1): one value or one per coordinate (default: the gain
     /// file's [premise], else estimated).
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub t_bound: Option<Vec<f64>>,
     /// Bound on the rate of T at the 10 ms time scale on t >= T_v + T_m (Assumption 2),
     /// likewise.
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub t_rate_bound: Option<Vec<f64>>,
     /// Bound on the jump of T within one 10 ms cell, likewise.
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub t_jump_bound: Option<Vec<f64>>,
 }
 
@@ -105,7 +108,12 @@ impl BoundArgs {
         });
         if let Some(k) = &constants {
             if let Some(c) = k.checks().into_iter().find(|c| !c.ok) {
-                return Err(check::CheckError::Option(format!("--{} {}: {}", c.name.replace('_', "-"), c.value, c.requirement)));
+                return Err(check::CheckError::Option(format!(
+                    "--{} {}: {}",
+                    c.name.replace('_', "-"),
+                    c.value,
+                    c.requirement
+                )));
             }
         }
         Ok(CheckOptions {

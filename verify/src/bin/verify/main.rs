@@ -1,12 +1,22 @@
-//! `verify`: the FXT front end.
+//! `verify`: the FXT front end. The logic is in the `fxt_verify` library; these modules
+//! hold the arguments and the printing of each subcommand.
 //!
+//! - `verify` (no subcommand): the main job ([`main_job`]).
+//! - `verify models`: the generated models.
 //! - `verify dynamics --model <name> --q … --qd … [--json]`: H, C, g from the compiled
 //!   generated code.
 //! - `verify bench --model <name> [--json]`: ns per call of each generated function.
-//! - `verify models`: the generated models.
+//! - `verify simulate [scenario.toml]`: a closed-loop run, CSV and figures ([`simulate`]).
+//! - `verify reproduce [--case 1..4]`: the paper's cases next to its figures ([`reproduce`]).
+//! - `verify check --gains g.toml`: conditions, bounds, regions, requirement ([`check`]).
+//! - `verify synthesize --budget T --accuracy ε`: gains for a requirement ([`synthesize`]).
+//! - `verify certify --gains g.toml`: the check confirmed by a sweep of runs ([`certify`]).
+//! - `verify merge shard*.json`: shards of a sweep recombined ([`certify`]).
 
 mod certify;
 mod check;
+mod main_job;
+mod reproduce;
 mod simulate;
 mod synthesize;
 
@@ -22,8 +32,8 @@ use std::time::Duration;
     about = "FXT: verify dynamics, gains and fixed-time bounds"
 )]
 struct Cli {
-    /// Without a subcommand: `verify certify` on the paper's robot with Table 2, then with
-    /// the shipped synthesized gain set, and a comparison of the two.
+    /// Without a subcommand: the main job on the paper's robot — Table 2 certified against
+    /// "settle within 3 s to 1e-3 rad", gains synthesised and certified for it, compared.
     #[command(subcommand)]
     command: Option<Command>,
 }
@@ -68,7 +78,7 @@ enum Command {
     /// Synthesize gains that meet a settling budget and an accuracy, confirmed by a certificate.
     Synthesize(Box<synthesize::SynthArgs>),
     /// Run the paper's Cases 1–4 and compare with its reported figures.
-    Reproduce(fxt_verify::reproduce::ReproduceArgs),
+    Reproduce(reproduce::ReproduceArgs),
     /// Check a gain file: the paper's constraints, fixed-time bounds, convergence regions.
     Check(Box<check::CheckArgs>),
 }
@@ -217,7 +227,7 @@ fn print_dynamics(v: &serde_json::Value) {
 
 fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
     let Some(command) = cli.command else {
-        return Err(err("the main job is being rebuilt"));
+        return main_job::main_job();
     };
     match command {
         Command::Certify(args) => {
@@ -231,7 +241,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
             }
         }
         Command::Simulate(args) => simulate::simulate_command(&args)?,
-        Command::Reproduce(args) => fxt_verify::reproduce::reproduce_command(&args)?,
+        Command::Reproduce(args) => reproduce::reproduce_command(&args)?,
         Command::Check(args) => check::check_command(&args)?,
         Command::Synthesize(args) => synthesize::synthesize_command(&args)?,
         Command::Models => {

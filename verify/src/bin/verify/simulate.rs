@@ -287,4 +287,3 @@ fn run_mode_label(sc: &Scenario) -> String {
         ModeKind::Sampled => format!("sampled at {} Hz", sc.simulation.rate_hz),
     }
 }
-

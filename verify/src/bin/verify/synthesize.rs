@@ -48,13 +48,23 @@ pub struct SynthArgs {
 fn parse_weights(items: &[String]) -> Result<[f64; 9], String> {
     let mut w = [1.0; 9];
     for it in items.iter().filter(|s| !s.is_empty()) {
-        let (k, v) = it.split_once('=').ok_or_else(|| format!("--weights entry `{it}` is not KEY=VALUE"))?;
+        let (k, v) = it
+            .split_once('=')
+            .ok_or_else(|| format!("--weights entry `{it}` is not KEY=VALUE"))?;
         let keys: Vec<&str> = GAINS.iter().map(|(_, k)| *k).collect();
         let j = keys
             .iter()
             .position(|key| *key == k.trim())
-            .ok_or_else(|| format!("--weights: unknown gain `{k}`; decision gains: {}", keys.join(", ")))?;
-        w[j] = v.trim().parse().map_err(|_| format!("--weights: `{v}` is not a number"))?;
+            .ok_or_else(|| {
+                format!(
+                    "--weights: unknown gain `{k}`; decision gains: {}",
+                    keys.join(", ")
+                )
+            })?;
+        w[j] = v
+            .trim()
+            .parse()
+            .map_err(|_| format!("--weights: `{v}` is not a number"))?;
     }
     Ok(w)
 }
@@ -87,7 +97,12 @@ pub fn synthesize_command(a: &SynthArgs) -> Result<(), Box<dyn std::error::Error
 
 fn row(v: &serde_json::Value, prec: usize) -> String {
     v.as_array()
-        .map(|a| a.iter().map(|x| format!("{:.prec$}", x.as_f64().unwrap_or(f64::NAN))).collect::<Vec<_>>().join(", "))
+        .map(|a| {
+            a.iter()
+                .map(|x| format!("{:.prec$}", x.as_f64().unwrap_or(f64::NAN)))
+                .collect::<Vec<_>>()
+                .join(", ")
+        })
         .unwrap_or_default()
 }
 
@@ -95,7 +110,13 @@ fn render(r: &serde_json::Value) -> String {
     use std::fmt::Write;
     let mut s = String::new();
     let q = &r["requirement"];
-    let _ = writeln!(s, "synthesize {}: budget {} s, accuracy {}", r["model"].as_str().unwrap_or(""), q["budget"], row(&q["accuracy"], 6));
+    let _ = writeln!(
+        s,
+        "synthesize {}: budget {} s, accuracy {}",
+        r["model"].as_str().unwrap_or(""),
+        q["budget"],
+        row(&q["accuracy"], 6)
+    );
     let syn = &r["synthesis"];
     if let Some(rounds) = syn["rounds"].as_array() {
         for (k, rd) in rounds.iter().enumerate() {
@@ -129,7 +150,14 @@ fn render(r: &serde_json::Value) -> String {
         }
     }
     if let Some(c) = r["certificate"].as_object() {
-        let _ = writeln!(s, "  certificate: {} runs, ok {}; measured settling [{}] s, bound/measured [{}]", c["samples"], c["ok"], row(&c["measured"]["settling"], 3), row(&c["bound_to_measured"]["settling"], 2));
+        let _ = writeln!(
+            s,
+            "  certificate: {} runs, ok {}; measured settling [{}] s, bound/measured [{}]",
+            c["samples"],
+            c["ok"],
+            row(&c["measured"]["settling"], 3),
+            row(&c["bound_to_measured"]["settling"], 2)
+        );
     }
     if r["ok"] != true {
         match syn["closest_budget"].as_f64() {
@@ -137,7 +165,10 @@ fn render(r: &serde_json::Value) -> String {
                 let _ = writeln!(s, "  FAILED: the budget cannot be met at this accuracy with the last premise; closest budget met: {b:.4} s");
             }
             None => {
-                let _ = writeln!(s, "  FAILED: no round's certificate passed (failures above)");
+                let _ = writeln!(
+                    s,
+                    "  FAILED: no round's certificate passed (failures above)"
+                );
             }
         }
     }

@@ -1,0 +1,66 @@
+//! `verify reproduce`: arguments and output.
+
+use fxt_verify::plot;
+use fxt_verify::reproduce::reproduce;
+use fxt_verify::scenario::RunError;
+use std::path::PathBuf;
+
+/// Arguments of `verify reproduce`.
+#[derive(Clone, Debug, Default, clap::Args)]
+pub struct ReproduceArgs {
+    /// Only this case (1–4).
+    #[arg(long, value_parser = clap::value_parser!(u8).range(1..=4))]
+    pub case: Option<u8>,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// Override a field of every run's scenario (e.g. `--set simulation.mode=sampled`).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Also write each run's CSV and figures under this directory.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Run the simulations one after another (default: in parallel).
+    #[arg(long)]
+    pub sequential: bool,
+}
+
+/// `verify reproduce`.
+pub fn reproduce_command(args: &ReproduceArgs) -> Result<(), RunError> {
+    let rep = reproduce(args.case, &args.set, args.out.is_some(), !args.sequential)?;
+    if let Some(dir) = &args.out {
+        for (id, run) in &rep.runs {
+            let Some(series) = &run.series else { continue };
+            let d = dir.join(id);
+            let io = |e: std::io::Error| RunError::Output {
+                path: d.display().to_string(),
+                message: e.to_string(),
+            };
+            std::fs::create_dir_all(&d).map_err(io)?;
+            let f = std::fs::File::create(d.join(format!("{id}.csv"))).map_err(io)?;
+            series.write_csv(std::io::BufWriter::new(f)).map_err(io)?;
+            plot::figures(series, &d, id, &format!("{id} ({})", run.controller)).map_err(|e| {
+                RunError::Output {
+                    path: e.file.clone(),
+                    message: e.message,
+                }
+            })?;
+        }
+    }
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&rep.to_json()).unwrap_or_default()
+        );
+    } else {
+        print!("{}", rep.to_text());
+        if let Some(dir) = &args.out {
+            println!(
+                "CSV and figures of each run under {} ({})",
+                dir.display(),
+                plot::font_status()
+            );
+        }
+    }
+    Ok(())
+}
