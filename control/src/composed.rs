@@ -158,6 +158,16 @@ where
         Ok(dx)
     }
 
+    fn sliding_variable(
+        &self,
+        m: &Measurement<N>,
+        r: &Reference<N>,
+        x: &Self::State,
+    ) -> Option<[f64; N]> {
+        let (e, ed) = tracking_errors(m, r);
+        self.law.sliding_variable(&e, &ed, &x.law)
+    }
+
     fn diagnostics(&self, m: &Measurement<N>, r: &Reference<N>, x: &Self::State) -> Diagnostics<N> {
         let (e, ed) = tracking_errors(m, r);
         let mut d = Diagnostics::new(e, ed);

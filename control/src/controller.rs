@@ -229,6 +229,17 @@ pub trait Controller<const N: usize> {
     /// Signals for plots (`s`, `T̂`, `χ̂` …).
     fn diagnostics(&self, m: &Measurement<N>, r: &Reference<N>, x: &Self::State) -> Diagnostics<N>;
 
+    /// The sliding variable alone (`Diagnostics::s`), for per-step monitoring; controllers
+    /// that can compute it cheaper than all diagnostics override this.
+    fn sliding_variable(
+        &self,
+        m: &Measurement<N>,
+        r: &Reference<N>,
+        x: &Self::State,
+    ) -> Option<[f64; N]> {
+        self.diagnostics(m, r, x).s
+    }
+
     /// Whether `state_derivative` uses its `qdd` argument, and where it should come from.
     fn acceleration_source(&self) -> Option<AccelerationSource> {
         None

@@ -40,6 +40,14 @@ pub trait TrackingLaw<const N: usize> {
 
     /// Fills the law's diagnostic fields (`s`, `s̃` …).
     fn diagnose(&self, e: &[f64; N], ed: &[f64; N], x: &Self::State, d: &mut Diagnostics<N>);
+
+    /// The sliding variable alone (what a certificate's probe needs at every step); by
+    /// default from [`Self::diagnose`].
+    fn sliding_variable(&self, e: &[f64; N], ed: &[f64; N], x: &Self::State) -> Option<[f64; N]> {
+        let mut d = Diagnostics::new(*e, *ed);
+        self.diagnose(e, ed, x, &mut d);
+        d.s
+    }
 }
 
 /// A sliding variable `s(e, ė)` whose derivative is `ṡ = ë + D(e, ė)`.
@@ -104,6 +112,10 @@ impl<const N: usize, S: SlidingSurface<N>, R: ReachingLaw<N>> TrackingLaw<N>
             u[i] = r[i] - drift[i];
         }
         Ok(u)
+    }
+
+    fn sliding_variable(&self, e: &[f64; N], ed: &[f64; N], _x: &NoState) -> Option<[f64; N]> {
+        Some(self.surface.evaluate(e, ed).0)
     }
 
     fn diagnose(&self, e: &[f64; N], ed: &[f64; N], _x: &NoState, d: &mut Diagnostics<N>) {

@@ -98,23 +98,42 @@ pub fn ln(x: f64) -> f64 {
 /// `|ê|^δ, |ê|^ϑ` and `|σ|^η, |σ|^γ`; reaching law (18)–(19): `|s|^{v₁}, |s|^{v₂}, |s|^{v₃}`;
 /// NFTSM surface (13)–(15): `|e|^{b₁−1}, |e|^{g₁−1}`). `powf` costs about five times an
 /// `exp` (it evaluates the logarithm in extended precision every time), so
-/// `PowBase::new(a).pow(y)` computes `ln a` once and returns `exp(y ln a)`, with the exact
-/// special cases `y = 0 → 1`, `y = ½ → √a`, `y = 1 → a`. It is `powf(a, y)` up to rounding:
+/// `PowBase::new(a).pow(y)` computes `ln a` once — the first time an exponent needs it —
+/// and returns `exp(y ln a)`, with the exact special cases `y = 0 → 1`, `y = ½ → √a`,
+/// `y = 1 → a`, `y = 3/2 → a√a`, `y = 2 → a²` (the synthesised gain sets use these
+/// exponents, so their powers cost no transcendental). It is `powf(a, y)` up to rounding:
 /// the relative difference is at most about `(|y ln a| + 2)·ε` (`ε = 2⁻⁵²`), i.e. below
 /// `1e-14` for `a ∈ [1e-12, 1e3]` and `|y| ≤ 2` (test `pow_base_matches_powf`). Edge cases
 /// agree with `powf` for `a ≥ 0`: `0^y = 0` (`y > 0`), `∞` (`y < 0`); `∞^y = ∞` / `0`; NaN
 /// propagates. Only for `a ≥ 0` (callers pass `|x|`).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct PowBase {
     a: f64,
-    ln_a: f64,
+    /// `ln a` once computed (NaN before: `a ≥ 0`, so `ln a` itself is never NaN unless
+    /// `a` is, and then every power is NaN anyway).
+    ln_a: core::cell::Cell<f64>,
 }
 
 impl PowBase {
     /// Prepares `a ≥ 0`.
     #[inline(always)]
     pub fn new(a: f64) -> Self {
-        Self { a, ln_a: ln(a) }
+        Self {
+            a,
+            ln_a: core::cell::Cell::new(f64::NAN),
+        }
+    }
+
+    #[inline(always)]
+    fn ln_a(&self) -> f64 {
+        let l = self.ln_a.get();
+        if l.is_nan() {
+            let l = ln(self.a);
+            self.ln_a.set(l);
+            l
+        } else {
+            l
+        }
     }
 
     /// `(aʸ¹, aʸ²)`. When the exponents differ by exactly ½ (Table 2: `δ − ϑ = η − γ = ½`)
@@ -143,8 +162,12 @@ impl PowBase {
             sqrt(self.a)
         } else if y == 1.0 {
             self.a
+        } else if y == 1.5 {
+            self.a * sqrt(self.a)
+        } else if y == 2.0 {
+            self.a * self.a
         } else {
-            exp(y * self.ln_a)
+            exp(y * self.ln_a())
         }
     }
 }

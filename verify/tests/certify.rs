@@ -23,9 +23,11 @@ fn quick_scenario() -> (Scenario, String) {
     check::scenario_for("paper_robot", None, &sets).unwrap()
 }
 
+/// 4 runs of the scenario's 4 s (not the bound's horizon: Table 2's bound is 38 s).
 fn quick() -> SweepOptions {
     SweepOptions {
         samples: 4,
+        horizon: certify::Horizon::Scenario,
         ..SweepOptions::default()
     }
 }

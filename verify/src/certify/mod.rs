@@ -22,7 +22,9 @@ pub mod certificate;
 pub mod sweep;
 
 pub use certificate::{assemble, render, Certificate, Identity};
-pub use sweep::{probe_config, run_sample, sample, RunResult, Sample, SweepOptions};
+pub use sweep::{
+    horizon, probe_config, run_sample, sample, Horizon, RunResult, Sample, SweepOptions, SETTLED_DT,
+};
 
 use crate::check::{self, CheckError, CheckOptions};
 use crate::gains_file;
@@ -142,16 +144,18 @@ pub fn certify_model<G: GeneratedModel<N>, const N: usize>(
     let f = gains_file::load_file::<N>(gains, G::NAME).map_err(CheckError::from)?;
     let mut sc = sc;
     check::merge_requirement(&mut sc, &f);
-    let x = Experiment::<N>::new::<G>(&sc, label)?;
+    let mut x = Experiment::<N>::new::<G>(&sc, label)?;
     let report = check::check_experiment::<G, N>(&x, &gains.display().to_string(), &f, co)?;
-    let steady_from = x.requirement.budget.unwrap_or_else(|| {
-        report
-            .chain
-            .settling_bounds()
-            .into_iter()
-            .fold(0.0, f64::max)
-    });
-    let probe = probe_config(&x.requirement, &report.chain, steady_from, sc.duration);
+    let bound = report
+        .chain
+        .settling_bounds()
+        .into_iter()
+        .fold(0.0, f64::max);
+    let steady_from = x.requirement.budget.unwrap_or(bound).min(bound);
+    let duration = sweep::horizon(o.horizon, bound, sc.duration);
+    x.config.duration = duration;
+    x.config.settled_dt = o.settled_dt;
+    let probe = probe_config(&x.requirement, &report.chain, steady_from, duration);
     let indices: Vec<usize> = (0..o.samples)
         .filter(|k| k % o.shard.1 == o.shard.0)
         .collect();
@@ -176,7 +180,7 @@ pub fn certify_model<G: GeneratedModel<N>, const N: usize>(
         scenario: label,
         scenario_toml: stored.to_toml(),
     };
-    Ok(assemble(id, o, &report, sc.duration, runs))
+    Ok(assemble(id, o, &report, duration, runs))
 }
 
 fn progress_bar(n: usize, model: &str) -> indicatif::ProgressBar {
@@ -303,7 +307,9 @@ pub fn merge(paths: &[PathBuf]) -> Result<Certificate, CertifyError> {
             scenario: &first.scenario,
             scenario_toml: first.scenario_toml.clone(),
         };
-        Ok::<_, CertifyError>(assemble(id, &sweep, &report, sc.duration, runs))
+        let bound = report.chain.settling_bounds().into_iter().fold(0.0, f64::max);
+        let duration = sweep::horizon(sweep.horizon, bound, sc.duration);
+        Ok::<_, CertifyError>(assemble(id, &sweep, &report, duration, runs))
     });
     merged.ok_or_else(|| CheckError::UnknownModel(sc.model.clone(), check::model_names()))?
 }

@@ -7,6 +7,17 @@ use crate::sim::{InitialState, ProbeConfig, ProbeResult};
 use fxt_control::GeneratedModel;
 use serde::{Deserialize, Serialize};
 
+/// How long each run lasts.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Horizon {
+    /// The scenario's `duration`.
+    Scenario,
+    /// The largest settling bound `T_b` plus a checked window of `max(1 s, T_b/4)` after it
+    /// ([`horizon`]).
+    Bound,
+}
+
 /// Sweep settings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SweepOptions {
@@ -16,7 +27,15 @@ pub struct SweepOptions {
     pub seed: u64,
     /// Shard `(i, n)`: this process runs samples `k ≡ i (mod n)`.
     pub shard: (usize, usize),
+    /// Run length.
+    pub horizon: Horizon,
+    /// RK4 step once every coordinate is in its observer and reaching regions
+    /// ([`crate::sim::SimConfig::settled_dt`]); `None`: the scenario's step throughout.
+    pub settled_dt: Option<f64>,
 }
+
+/// [`SweepOptions::settled_dt`] by default (s).
+pub const SETTLED_DT: f64 = 1e-3;
 
 impl Default for SweepOptions {
     fn default() -> Self {
@@ -24,7 +43,21 @@ impl Default for SweepOptions {
             samples: 64,
             seed: 1,
             shard: (0, 1),
+            horizon: Horizon::Bound,
+            settled_dt: Some(SETTLED_DT),
         }
+    }
+}
+
+/// The run length for settling bound `bound` (s): `bound + max(1, bound/4)` with
+/// [`Horizon::Bound`], else the scenario's `duration`. Decision: after the bound the chain
+/// keeps every region invariant as long as the premise holds, so the runs go on long
+/// enough to check that (`|e| ≤ ε`, the premise, the steady error) over a window of at
+/// least a second, and a quarter of the bound for slow designs.
+pub fn horizon(h: Horizon, bound: f64, duration: f64) -> f64 {
+    match h {
+        Horizon::Scenario => duration,
+        Horizon::Bound => bound + (0.25 * bound).max(1.0),
     }
 }
 

@@ -315,6 +315,7 @@ impl Scenario {
                 max_abs_tau: s.max_abs_tau.unwrap_or(b.max_abs_tau),
             },
             probe: None,
+            settled_dt: None,
         }
     }
 }

@@ -201,6 +201,7 @@ struct Probe<const N: usize> {
     last_s: [f64; N],
     has_sigma: bool,
     has_s: bool,
+    inside: bool,
     sup_t: [f64; N],
     rate: [RateMeter; N],
     sup_pointwise: [f64; N],
@@ -223,6 +224,7 @@ impl<const N: usize> Probe<N> {
             last_s: [0.0; N],
             has_sigma: false,
             has_s: false,
+            inside: false,
             sup_t: [0.0; N],
             rate,
             sup_pointwise: [0.0; N],
@@ -256,6 +258,10 @@ impl<const N: usize> Probe<N> {
         if steady {
             self.w_e += w;
         }
+        let within = |v: Option<&[f64; N]>, r: &[f64]| {
+            v.is_some_and(|v| v.iter().zip(r).all(|(x, r)| x.abs() <= *r))
+        };
+        self.inside = within(x.est_err, &c.sigma_region) && within(x.s, &c.s_region);
         if let Some(sigma) = x.est_err {
             self.has_sigma = true;
             for ((last, x), r) in self.last_sigma.iter_mut().zip(sigma).zip(&c.sigma_region) {
@@ -434,6 +440,12 @@ impl<const N: usize> MetricsAccumulator<N> {
     /// Whether the probe is on and needs the sliding variable.
     pub(crate) fn probe_wants_s(&self) -> bool {
         self.probe.is_some()
+    }
+
+    /// Whether the last probe sample had every `|σᵢ|` and `|sᵢ|` inside its region (the
+    /// transient over; [`crate::sim::SimConfig::settled_dt`]).
+    pub(crate) fn probe_inside(&self) -> bool {
+        self.probe.as_ref().is_some_and(|p| p.inside)
     }
 
     /// One probe sample (no-op without a probe), weighted like [`Self::push`].

@@ -174,6 +174,13 @@ pub struct SimConfig {
     pub bounds: DivergenceBounds,
     /// What a certificate measures (off by default).
     pub probe: Option<ProbeConfig>,
+    /// RK4 step once the probe finds every `|σᵢ|` and `|sᵢ|` in its region (continuous
+    /// RK4 with a probe only; back to `dt` whenever a coordinate leaves it). Decision and
+    /// reason: the step is set by the stiff reaching transient from far initial states
+    /// (at the corners of the paper robot's joint range a step of `5·10⁻⁴` s diverges);
+    /// in the regions the loop is slow and `10⁻³` s reproduces the measured times, which
+    /// all fall in the fine part (`certify::sweep` documents the comparison).
+    pub settled_dt: Option<f64>,
 }
 
 impl Default for SimConfig {
@@ -187,6 +194,7 @@ impl Default for SimConfig {
             windows: MetricWindows::default(),
             bounds: DivergenceBounds::default(),
             probe: None,
+            settled_dt: None,
         }
     }
 }
@@ -232,6 +240,11 @@ impl SimConfig {
         if let Some(r) = self.record_interval {
             if !(r.is_finite() && r > 0.0) {
                 return bad(format!("record_interval = {r} must be finite and > 0"));
+            }
+        }
+        if let (Some(h), Integrator::Rk4 { dt }) = (self.settled_dt, self.integrator) {
+            if !(h.is_finite() && h >= dt) {
+                return bad(format!("settled_dt = {h} must be finite and >= dt = {dt}"));
             }
         }
 
@@ -466,7 +479,7 @@ where
         self.acc.push(t, &e, tau, est.as_ref(), w);
         if self.acc.probe_wants_s() {
             let m = Measurement { t, q: *q, qd: *qd };
-            let s = self.cl.controller.diagnostics(&m, &r, x).s;
+            let s = self.cl.controller.sliding_variable(&m, &r, x);
             let sample = metrics::ProbeSample {
                 e: &e,
                 tau,
@@ -680,13 +693,23 @@ where
     ) -> Result<SimOutput<N>, SimError> {
         let mut mon = Monitor::new(self, cfg);
         let mut y = initial_sim_state(self.controller, init, &(self.reference)(0.0));
-        let steps = (cfg.duration / dt).round().max(1.0) as usize;
+        let fine_steps = (cfg.duration / dt).round().max(1.0) as usize;
+        let t_end = fine_steps as f64 * dt;
         let mut evals = 0usize;
+        let mut steps = 0usize;
         let mut sig = Signals::new();
-        for k in 0..steps {
+        let mut k = 0usize; // position on the fine grid t = k·dt
+        while k < fine_steps {
             let t = k as f64 * dt;
-            let t_next = (k + 1) as f64 * dt;
-            // h = t_next − t is exact, so stage 4 lands on the next grid time exactly.
+            // Coarse steps are whole multiples of dt, so the grid stays k·dt and stage 4
+            // lands on the next grid time exactly (h = t_next − t).
+            let stride = match cfg.settled_dt {
+                Some(h) if mon.acc.probe_inside() => {
+                    ((h / dt).round() as usize).clamp(1, fine_steps - k)
+                }
+                _ => 1,
+            };
+            let t_next = (k + stride) as f64 * dt;
             let h = t_next - t;
             let (k1, st) = self.rhs(&mut sig, t, &y)?;
             mon.sample(t, &y.q, &y.qd, &y.x, &st, h)?;
@@ -696,8 +719,9 @@ where
             };
             y = rk4_step(&mut f, t, &y, &k1, h)?;
             mon.check(t_next, &y.q, &y.qd, Some(&y.x))?;
+            k += stride;
+            steps += 1;
         }
-        let t_end = steps as f64 * dt;
         let (_, st) = self.rhs(&mut sig, t_end, &y)?;
         mon.sample(t_end, &y.q, &y.qd, &y.x, &st, 0.0)?;
         Ok(mon.finish(

@@ -501,7 +501,7 @@ pub fn synthesize<G: GeneratedModel<N>, const N: usize>(
         let sweep = SweepOptions {
             samples: o.samples,
             seed: o.seed,
-            shard: (0, 1),
+            ..SweepOptions::default()
         };
         let cert = certify::certify_model::<G, N>(
             &x.scenario,

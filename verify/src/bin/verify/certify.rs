@@ -29,12 +29,29 @@ pub struct CertifyArgs {
     /// RK4 step (s; the scenario's `simulation.dt`).
     #[arg(long)]
     pub dt: Option<f64>,
+    /// Run length: `bound` (the largest settling bound plus max(1 s, a quarter of it)) or
+    /// `scenario` (its `duration`).
+    #[arg(long, value_enum, default_value_t = HorizonArg::Bound)]
+    pub horizon: HorizonArg,
+    /// RK4 step once every coordinate is in its observer and reaching regions (s; 0: the
+    /// scenario's step throughout).
+    #[arg(long, default_value_t = certify::SETTLED_DT)]
+    pub settled_dt: f64,
     /// Certificate file (written atomically).
     #[arg(long, default_value = "certificate.json")]
     pub out: PathBuf,
     /// Print the certificate as JSON instead of a summary.
     #[arg(long)]
     pub json: bool,
+}
+
+/// `--horizon`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum HorizonArg {
+    /// The settling bound plus a checked window.
+    Bound,
+    /// The scenario's duration.
+    Scenario,
 }
 
 /// The shipped Table 2 gain file.
@@ -58,6 +75,12 @@ fn parse_shard(s: &str) -> Result<(usize, usize), CertifyError> {
 impl CertifyArgs {
     /// The sweep settings.
     pub fn sweep(&self) -> Result<SweepOptions, CertifyError> {
+        if !(self.settled_dt.is_finite() && self.settled_dt >= 0.0) {
+            return Err(CertifyError::Option(format!(
+                "--settled-dt {} must be finite and >= 0",
+                self.settled_dt
+            )));
+        }
         Ok(SweepOptions {
             samples: self.samples,
             seed: self.seed,
@@ -67,6 +90,11 @@ impl CertifyArgs {
                 .map(parse_shard)
                 .transpose()?
                 .unwrap_or((0, 1)),
+            horizon: match self.horizon {
+                HorizonArg::Bound => certify::Horizon::Bound,
+                HorizonArg::Scenario => certify::Horizon::Scenario,
+            },
+            settled_dt: (self.settled_dt > 0.0).then_some(self.settled_dt),
         })
     }
 
