@@ -1,6 +1,7 @@
 //! `verify certify` / `verify merge`: deterministic samples from the requirement's
 //! classes, shards that merge into the same certificate, Table 2 failing on its B1
-//! condition and its accuracy, the premise check, and atomic writes.
+//! condition and its accuracy, the premise check (including gains facing a stronger
+//! disturbance than they were synthesised for), the guarantee, and atomic writes.
 
 use fxt_verify::certify::{self, SweepOptions};
 use fxt_verify::check::{self, CheckOptions};
@@ -20,6 +21,13 @@ fn quick_scenario() -> (Scenario, String) {
         "requirement.accuracy=1e-3",
     ]
     .map(String::from);
+    check::scenario_for("paper_robot", None, &sets).unwrap()
+}
+
+/// The main job's requirement on the default scenario (RK4 at its dt = 1e-4: the
+/// synthesized gains' corner runs need it), for certificates with the bound's horizon.
+fn scenario_3s() -> (Scenario, String) {
+    let sets = ["requirement.budget=3.0", "requirement.accuracy=1e-3"].map(String::from);
     check::scenario_for("paper_robot", None, &sets).unwrap()
 }
 
@@ -150,6 +158,7 @@ fn table2_certificate_fails_and_shards_merge() {
         "merged shards equal the single run"
     );
     assert_eq!(merged.measured, whole.measured);
+    assert_eq!(merged.guarantee, whole.guarantee);
     assert_eq!((merged.ok, &merged.failures), (whole.ok, &whole.failures));
     // Atomic write: no temporary file left behind.
     let leftovers = std::fs::read_dir(&dir)
@@ -194,6 +203,102 @@ fn a_premise_below_the_runs_fails_as_the_premise_not_as_a_bound() {
 }
 
 #[test]
+fn gains_under_gained_for_the_disturbance_fail_their_premise() {
+    // The shipped 3 s gains were synthesised for the default disturbance (their gain file's
+    // [premise]). Facing a disturbance 5 times as strong, the lumped disturbance changes
+    // faster than the premise on the window: the certificate reports the premise failing
+    // (assumptions_hold = false, with the worst run) and counts those runs as violations,
+    // while no measured time exceeds its bound.
+    let (mut sc, label) = scenario_3s();
+    sc.disturbance.scale = 5.0;
+    let gains = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("gains/synthesized_3s.toml");
+    let sweep = SweepOptions {
+        samples: 4,
+        ..SweepOptions::default()
+    };
+    let c = certify::certify(&sc, &label, &gains, &sweep, &CheckOptions::default()).unwrap();
+    assert!(!c.ok && !c.assumptions_hold);
+    assert!(
+        c.assumptions.worst_ratio > 1.0,
+        "{}",
+        c.assumptions.worst_ratio
+    );
+    let worst = c.assumptions.worst_run.expect("the worst run is named");
+    assert!(c.guarantee.violating_samples.contains(&worst));
+    assert!(c.guarantee.violations >= 1);
+    assert!(
+        c.failures.iter().any(|f| f.starts_with("premise failed")),
+        "{:?}",
+        c.failures
+    );
+    // The same gains under the disturbance they were synthesised for: the premise holds.
+    let (sc, label) = scenario_3s();
+    let c = certify::certify(&sc, &label, &gains, &sweep, &CheckOptions::default()).unwrap();
+    assert!(c.assumptions_hold, "{:?}", c.failures);
+    assert!(c.assumptions.worst_ratio < 1.0);
+}
+
+#[test]
+fn guarantee_counts_violating_runs_with_the_clopper_pearson_bound() {
+    let (sc, label) = scenario_3s();
+    let gains = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("gains/synthesized_3s.toml");
+    let o = CheckOptions::default();
+    // Zero violations in n runs: the bound is 1 − β^{1/n}.
+    let sweep = SweepOptions {
+        samples: 6,
+        confidence: 0.9,
+        ..SweepOptions::default()
+    };
+    let c = certify::certify(&sc, &label, &gains, &sweep, &o).unwrap();
+    assert!(c.ok, "{:?}", c.failures);
+    let g = &c.guarantee;
+    assert_eq!((g.samples, g.violations, g.confidence), (6, 0, 0.9));
+    assert!((g.violation_probability_bound - (1.0 - 0.1f64.powf(1.0 / 6.0))).abs() < 1e-12);
+    // Table 2 on 4 s runs: a run violates when |e| > 1e-3 after the 3 s budget or its
+    // steady mean |e| exceeds 1e-3 (its bounds, about 38 s, are beyond the runs). The
+    // violating samples are exactly those, and the bound is the one for k of n.
+    let (quick_sc, quick_label) = quick_scenario();
+    let c = certify::certify(&quick_sc, &quick_label, &table2(), &quick(), &o).unwrap();
+    let expected: Vec<usize> = c
+        .runs
+        .iter()
+        .filter(|r| {
+            let p = r.probe.as_ref().unwrap();
+            p.settling_time.iter().any(|t| *t > 3.0)
+                || p.steady_mean_abs_error
+                    .as_ref()
+                    .unwrap()
+                    .iter()
+                    .any(|e| *e > 1e-3)
+        })
+        .map(|r| r.sample.index)
+        .collect();
+    let g = &c.guarantee;
+    assert!(!expected.is_empty() && expected.len() < 4, "{expected:?}");
+    assert_eq!(g.violating_samples, expected);
+    assert_eq!((g.samples, g.violations), (4, expected.len()));
+    assert_eq!(
+        g.violation_probability_bound,
+        certify::clopper_pearson_upper(expected.len(), 4, 0.95)
+    );
+    // --epsilon without enough samples is refused, with the count it needs.
+    let e = certify::certify(
+        &sc,
+        &label,
+        &gains,
+        &SweepOptions {
+            samples: 10,
+            epsilon: Some(0.05),
+            ..SweepOptions::default()
+        },
+        &o,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("zero violations need 59"), "{e}");
+}
+
+#[test]
 fn bad_options_are_errors() {
     let (sc, label) = quick_scenario();
     let o = CheckOptions::default();
@@ -222,4 +327,66 @@ fn bad_options_are_errors() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("unknown model"), "{e}");
+}
+
+/// `verify certify` on the command line: `--epsilon` picks the sample count, `--json`
+/// is the certificate alone on standard output (no progress bar in it), and bad
+/// `--confidence`/`--epsilon` values and `--samples` with `--epsilon` are refused.
+#[test]
+fn cli_epsilon_chooses_the_sample_count_and_json_stays_clean() {
+    use std::process::Command;
+    let dir = tmp("cli");
+    let out = dir.join("c.json");
+    let gains = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("gains/synthesized_3s.toml");
+    let verify = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_verify"))
+            .arg("certify")
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let run = verify(&[
+        "--gains",
+        gains.to_str().unwrap(),
+        "--epsilon",
+        "0.5",
+        "--confidence",
+        "0.9",
+        "--json",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let c: serde_json::Value = serde_json::from_slice(&run.stdout).expect("stdout is JSON");
+    // ⌈ln 0.1 / ln 0.5⌉ = 4 runs without a violation certify 0.5 at 90 %.
+    assert_eq!(c["guarantee"]["samples"], 4);
+    assert_eq!(c["guarantee"]["violations"], 0);
+    assert_eq!(c["guarantee"]["epsilon"], 0.5);
+    assert!(
+        c["guarantee"]["violation_probability_bound"]
+            .as_f64()
+            .unwrap()
+            <= 0.5
+    );
+    assert_eq!(c["runs"].as_array().unwrap().len(), 4);
+    for (args, needle) in [
+        (&["--confidence", "1.5"][..], "--confidence 1.5"),
+        (&["--epsilon", "-0.1"][..], "--epsilon -0.1"),
+        (
+            &["--samples", "8", "--epsilon", "0.1"][..],
+            "cannot be used with",
+        ),
+    ] {
+        let run = verify(args);
+        let err = String::from_utf8_lossy(&run.stderr);
+        assert!(
+            !run.status.success() && err.contains(needle),
+            "{args:?}: {err}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -1,5 +1,6 @@
 //! The certificate: a check report, the sweep's runs, and the verdict.
 
+use super::guarantee::{self, Guarantee};
 use super::sweep::{RunResult, SweepOptions};
 use crate::bounds::{Chain, DisturbanceBounds};
 use crate::check::CheckReport;
@@ -117,6 +118,10 @@ pub struct Certificate {
     pub assumptions: Assumptions,
     /// Shorthand for `assumptions.hold`.
     pub assumptions_hold: bool,
+    /// The statistical statement: with probability `confidence` over the sampling, a run
+    /// drawn from the sweep's distribution violates a per-run condition ([`Judge`]) with
+    /// probability at most `violation_probability_bound`.
+    pub guarantee: Guarantee,
     /// The run with the longest settling time relative to its bound (or the first failed run).
     pub worst_run: Option<RunResult>,
     /// Runs that stopped.
@@ -156,24 +161,33 @@ fn measured(runs: &[RunResult], n: usize) -> Measured {
     }
 }
 
+/// The largest `measured / bound` of the rate and the jump of `T` on one run (`0` for a
+/// stopped run, which is judged by its error).
+fn premise_ratio(p: &crate::sim::ProbeResult, bounds: &DisturbanceBounds) -> f64 {
+    let jumps: Vec<f64> = (0..p.t_jump.len()).map(|i| bounds.jump(i)).collect();
+    let mut worst = 0.0f64;
+    for (meas, bound) in [(&p.sup_t_rate, &bounds.t_rate_max), (&p.t_jump, &jumps)] {
+        for (m, b) in meas.iter().zip(bound) {
+            let ratio = if *b > 0.0 {
+                m / b
+            } else if *m > 0.0 {
+                f64::INFINITY
+            } else {
+                0.0
+            };
+            worst = worst.max(ratio);
+        }
+    }
+    worst
+}
+
 fn assumptions(runs: &[RunResult], bounds: &DisturbanceBounds) -> Assumptions {
     let mut worst = (0.0f64, None);
     for r in runs {
         let Some(p) = &r.probe else { continue };
-        let jumps: Vec<f64> = (0..p.t_jump.len()).map(|i| bounds.jump(i)).collect();
-        for (meas, bound) in [(&p.sup_t_rate, &bounds.t_rate_max), (&p.t_jump, &jumps)] {
-            for (m, b) in meas.iter().zip(bound) {
-                let ratio = if *b > 0.0 {
-                    m / b
-                } else if *m > 0.0 {
-                    f64::INFINITY
-                } else {
-                    0.0
-                };
-                if ratio > worst.0 {
-                    worst = (ratio, Some(r.sample.index));
-                }
-            }
+        let ratio = premise_ratio(p, bounds);
+        if ratio > worst.0 {
+            worst = (ratio, Some(r.sample.index));
         }
     }
     Assumptions {
@@ -189,6 +203,51 @@ fn ratio(b: &[f64], m: &[f64]) -> Vec<f64> {
         .zip(m)
         .map(|(b, m)| if *m > 0.0 { b / m } else { f64::INFINITY })
         .collect()
+}
+
+/// The per-run conditions of a certificate, the events the guarantee counts: a run
+/// *violates* when it stopped, left the premise (rate or jump of `T` above its bound), a
+/// measured phase time exceeds its bound, `|e| > ε` after the budget, the steady mean `|e|`
+/// exceeds the accuracy, or the torque its limit. The sweep's aggregate verdict adds the
+/// conditions that are not about runs (constraints, the requirement, the horizon).
+#[derive(Clone, Debug)]
+pub struct Judge {
+    bounds: PhaseBounds,
+    premise: DisturbanceBounds,
+    requirement: Requirement,
+}
+
+impl Judge {
+    /// The conditions of check report `report`.
+    pub fn new(report: &CheckReport) -> Self {
+        Self {
+            bounds: PhaseBounds::of(&report.chain),
+            premise: report.premise.bounds.clone(),
+            requirement: report.requirement.clone(),
+        }
+    }
+
+    /// Whether run `r` violates a per-run condition.
+    pub fn violates(&self, r: &RunResult) -> bool {
+        let Some(p) = &r.probe else { return true };
+        if r.error.is_some() || premise_ratio(p, &self.premise) > 1.0 {
+            return true;
+        }
+        let beyond =
+            |meas: &[f64], bound: &[f64]| meas.iter().zip(bound).any(|(m, b)| m.is_nan() || m > b);
+        let b = &self.bounds;
+        let q = &self.requirement;
+        let opt = |v: &Option<Vec<f64>>| v.clone().unwrap_or_default();
+        beyond(&opt(&p.observer_time), &b.observer)
+            || beyond(&opt(&p.reaching_time), &b.reaching)
+            || beyond(&p.settling_time, &b.settling)
+            || q.budget
+                .is_some_and(|t| p.settling_time.iter().any(|x| x.is_nan() || *x > t))
+            || beyond(&opt(&p.steady_mean_abs_error), &q.accuracy)
+            || q.torque_limit
+                .as_ref()
+                .is_some_and(|lim| beyond(r.max_abs_torque.as_deref().unwrap_or_default(), lim))
+    }
 }
 
 /// The identity of what was certified.
@@ -228,6 +287,13 @@ pub fn assemble(
         "settling": within(&m.settling, &pb.settling),
     });
     let a = assumptions(&runs, &report.premise.bounds);
+    let judge = Judge::new(report);
+    let violating: Vec<usize> = runs
+        .iter()
+        .filter(|r| judge.violates(r))
+        .map(|r| r.sample.index)
+        .collect();
+    let guarantee = guarantee::guarantee(runs.len(), &violating, o.confidence, o.epsilon);
     let failed: Vec<&RunResult> = runs.iter().filter(|r| r.error.is_some()).collect();
     let mut failures: Vec<String> = report.failures.clone();
     let settle = pb.settling.iter().cloned().fold(0.0, f64::max);
@@ -343,6 +409,7 @@ pub fn assemble(
         assumptions_hold: a.hold,
         assumptions: a,
         failed_runs: failed.len(),
+        guarantee,
         worst_run,
         runs,
     }
@@ -410,6 +477,17 @@ pub fn render(c: &Certificate) -> String {
             fmt(r, 1, false)
         );
     }
+    let g = &c.guarantee;
+    let _ = writeln!(
+        s,
+        "  guarantee: {} of {} runs violate; P(violation) <= {:.3e} at confidence {}{}",
+        g.violations,
+        g.samples,
+        g.violation_probability_bound,
+        g.confidence,
+        g.epsilon
+            .map_or(String::new(), |e| format!(" (target epsilon {e:e})"))
+    );
     let a = &c.assumptions;
     let _ = writeln!(
         s,

@@ -19,11 +19,14 @@
 //! certificate as one run.
 
 pub mod certificate;
+pub mod guarantee;
 pub mod sweep;
 
-pub use certificate::{assemble, render, Certificate, Identity};
+pub use certificate::{assemble, render, Certificate, Identity, Judge};
+pub use guarantee::{clopper_pearson_upper, samples_for, Guarantee};
 pub use sweep::{
-    horizon, probe_config, run_sample, sample, Horizon, RunResult, Sample, SweepOptions, SETTLED_DT,
+    horizon, probe_config, run_sample, sample, Horizon, RunResult, Sample, SweepOptions,
+    CONFIDENCE, SETTLED_DT,
 };
 
 use crate::check::{self, CheckError, CheckOptions};
@@ -90,6 +93,17 @@ fn validate(o: &SweepOptions) -> Result<(), CertifyError> {
             "--shard {}/{}: need 0 <= i < N",
             o.shard.0, o.shard.1
         )));
+    }
+    guarantee::validate(o.confidence, o.epsilon).map_err(CertifyError::Option)?;
+    if let Some(e) = o.epsilon {
+        if o.samples < samples_for(e, o.confidence) {
+            return Err(CertifyError::Option(format!(
+                "{} samples cannot certify epsilon {e} at confidence {}: zero violations need {}",
+                o.samples,
+                o.confidence,
+                samples_for(e, o.confidence)
+            )));
+        }
     }
     Ok(())
 }
@@ -159,16 +173,17 @@ pub fn certify_model<G: GeneratedModel<N>, const N: usize>(
     let indices: Vec<usize> = (0..o.samples)
         .filter(|k| k % o.shard.1 == o.shard.0)
         .collect();
-    let bar = progress_bar(indices.len(), G::NAME);
+    let judge = Judge::new(&report);
+    let progress = Progress::new(indices.len(), G::NAME);
     let runs: Vec<RunResult> = indices
         .par_iter()
         .map(|&k| {
             let r = run_sample::<G, N>(&x, &sample(&x, o.seed, k), &probe);
-            bar.inc(1);
+            progress.done(judge.violates(&r));
             r
         })
         .collect();
-    bar.finish_and_clear();
+    progress.finish();
     // The scenario as stored: its gain file is the certificate's own `gains_file`.
     let mut stored = sc.clone();
     stored.gains.file = None;
@@ -183,16 +198,47 @@ pub fn certify_model<G: GeneratedModel<N>, const N: usize>(
     Ok(assemble(id, o, &report, duration, runs))
 }
 
-fn progress_bar(n: usize, model: &str) -> indicatif::ProgressBar {
-    let bar = indicatif::ProgressBar::new(n as u64);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{prefix} [{bar:40}] {pos}/{len} runs, {elapsed} elapsed, eta {eta}",
-        )
-        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
-    bar.set_prefix(format!("certify {model}"));
-    bar
+/// A progress bar on standard error (drawn only on a terminal, so `--json` output and
+/// logs stay clean): runs done, violating runs so far, elapsed time and ETA.
+struct Progress {
+    bar: indicatif::ProgressBar,
+    violations: std::sync::atomic::AtomicUsize,
+}
+
+impl Progress {
+    fn new(n: usize, model: &str) -> Self {
+        let bar = indicatif::ProgressBar::with_draw_target(
+            Some(n as u64),
+            indicatif::ProgressDrawTarget::stderr_with_hz(4),
+        );
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{prefix} [{bar:30}] {pos}/{len} runs, {msg}, {elapsed} elapsed, eta {eta}",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        bar.set_prefix(format!("certify {model}"));
+        bar.set_message("0 violating");
+        Self {
+            bar,
+            violations: 0.into(),
+        }
+    }
+
+    fn done(&self, violates: bool) {
+        if violates {
+            let k = self
+                .violations
+                .fetch_add(1, std::sync::atomic::Ordering::Relaxed)
+                + 1;
+            self.bar.set_message(format!("{k} violating"));
+        }
+        self.bar.inc(1);
+    }
+
+    fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
 }
 
 /// [`certify_model`] for the generated model `sc.model`.

@@ -32,6 +32,19 @@ pub struct SweepOptions {
     /// RK4 step once every coordinate is in its observer and reaching regions
     /// ([`crate::sim::SimConfig::settled_dt`]); `None`: the scenario's step throughout.
     pub settled_dt: Option<f64>,
+    /// Confidence `1 − β` of the guarantee ([`super::guarantee`]).
+    #[serde(default = "default_confidence")]
+    pub confidence: f64,
+    /// Target violation probability the sample count was chosen for (`--epsilon`).
+    #[serde(default)]
+    pub epsilon: Option<f64>,
+}
+
+/// [`SweepOptions::confidence`] by default.
+pub const CONFIDENCE: f64 = 0.95;
+
+fn default_confidence() -> f64 {
+    CONFIDENCE
 }
 
 /// [`SweepOptions::settled_dt`] by default (s).
@@ -45,6 +58,8 @@ impl Default for SweepOptions {
             shard: (0, 1),
             horizon: Horizon::Bound,
             settled_dt: Some(SETTLED_DT),
+            confidence: CONFIDENCE,
+            epsilon: None,
         }
     }
 }

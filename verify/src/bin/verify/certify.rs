@@ -14,9 +14,17 @@ pub struct CertifyArgs {
     /// Gain file (default: the paper's Table 2).
     #[arg(long)]
     pub gains: Option<PathBuf>,
-    /// Number of runs in the whole sweep.
-    #[arg(long, default_value_t = 64)]
-    pub samples: usize,
+    /// Number of runs in the whole sweep (default 64, or the count `--epsilon` needs).
+    #[arg(long, conflicts_with = "epsilon")]
+    pub samples: Option<usize>,
+    /// Confidence 1 - beta of the guarantee (Clopper-Pearson upper bound on the
+    /// probability that a sampled run violates).
+    #[arg(long, default_value_t = certify::CONFIDENCE, allow_negative_numbers = true)]
+    pub confidence: f64,
+    /// Run as many samples as zero violations need to certify a violation probability of
+    /// at most this, at `--confidence` (ceil(ln beta / ln(1 - epsilon))).
+    #[arg(long, allow_negative_numbers = true)]
+    pub epsilon: Option<f64>,
     /// Seed of the sample generator.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -54,6 +62,9 @@ pub enum HorizonArg {
     Scenario,
 }
 
+/// `--samples` without `--epsilon`.
+pub const DEFAULT_SAMPLES: usize = 64;
+
 /// The shipped Table 2 gain file.
 pub fn table2_gains() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("gains/paper_table2.toml")
@@ -81,8 +92,17 @@ impl CertifyArgs {
                 self.settled_dt
             )));
         }
+        certify::guarantee::validate(self.confidence, self.epsilon)
+            .map_err(CertifyError::Option)?;
+        let samples = match (self.samples, self.epsilon) {
+            (Some(n), _) => n,
+            (None, Some(e)) => certify::samples_for(e, self.confidence),
+            (None, None) => DEFAULT_SAMPLES,
+        };
         Ok(SweepOptions {
-            samples: self.samples,
+            samples,
+            confidence: self.confidence,
+            epsilon: self.epsilon,
             seed: self.seed,
             shard: self
                 .shard
