@@ -159,8 +159,8 @@ cleanup() {
   exit "$rc"
 }
 trap cleanup EXIT
-trap 'exit 130' INT
-trap 'exit 143' TERM
+trap 'error="interrupted (SIGINT)"; exit 130' INT
+trap 'error="interrupted (SIGTERM)"; exit 143' TERM
 
 # 1. Packages.
 # tool:Debian package
