@@ -15,7 +15,7 @@
 # Script arguments are passed on to every `verify certify` (e.g. --scenario s.toml --budget 3).
 #
 # The task succeeds when its shard certificate was written, whatever the verdict of the
-# shard (`verify certify` exits 1 on a failing certificate); the verdict of the sweep is
+# shard (`verify certify` exits 1 on a failing certificate, 2 on an error); the verdict of the sweep is
 # the merged certificate's `ok`. It fails on any error, so the merge never runs on an
 # incomplete set of shards.
 #SBATCH --job-name=fxt-certify
@@ -55,7 +55,7 @@ rc=$?
 set -e
 if [[ $rc == 0 ]]; then
   echo "shard $i/$n written: $shard (shard verdict PASS)"
-elif [[ -s $shard ]] && head -n 3 "$shard" | grep -Eq '"ok": *false'; then
+elif [[ $rc == 1 && -s $shard ]]; then
   echo "shard $i/$n written: $shard (shard verdict FAIL; the merged certificate decides)"
 else
   echo "error: verify certify failed (exit $rc) without writing $shard" >&2

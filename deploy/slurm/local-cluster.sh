@@ -288,7 +288,7 @@ t0=$SECONDS
 rc=0
 "$verify" certify --model "$model" --gains "$gains" --samples "$samples" --seed "$seed" \
   --out "$tmp/single.json" >"$tmp/log/single.out" 2>&1 || rc=$?
-if [[ $rc != 0 ]] && ! { [[ -s $tmp/single.json ]] && head -n 3 "$tmp/single.json" | grep -Eq '"ok": *false'; }; then
+if [[ $rc != 0 ]] && ! [[ $rc == 1 && -s $tmp/single.json ]]; then
   fail "single-process verify certify failed (exit $rc): $(tail -n 3 "$tmp/log/single.out")"
 fi
 say "single process: $samples samples, seed $seed, gains ${gains#"$repo"/}: $((SECONDS - t0)) s"

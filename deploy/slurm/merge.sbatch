@@ -32,7 +32,7 @@ rc=$?
 set -e
 if [[ $rc == 0 ]]; then
   echo "verdict: PASS ($cert)"
-elif [[ -s $cert ]] && head -n 3 "$cert" | grep -Eq '"ok": *false'; then
+elif [[ $rc == 1 && -s $cert ]]; then
   echo "verdict: FAIL ($cert; see its \"failures\")"
 else
   echo "error: verify merge failed (exit $rc) without writing $cert" >&2

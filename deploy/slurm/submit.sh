@@ -41,18 +41,13 @@ done
 ((cpus >= 1)) || die "FXT_CPUS_PER_TASK must be at least 1"
 ((FXT_SHARDS <= FXT_SAMPLES)) || echo "submit.sh: note: more shards ($FXT_SHARDS) than samples ($FXT_SAMPLES): some shards are empty" >&2
 
-# The wrapper owns these flags. The proof-constant and premise flags are refused because
-# they are not recorded in the shards: `verify merge` re-runs the check with the gain
-# file's values, so a merged certificate would not be the certificate of the same
-# sweep. Put them in the gain file ([constants], [premise]) instead.
+# The wrapper owns these flags (`--epsilon` too: it sets the sample count). Every other
+# flag is recorded in the shards, and `verify merge` re-runs the check with it.
 for a in "$@"; do
   case $a in
   --model | --model=* | --gains | --gains=* | --samples | --samples=* | --seed | --seed=* | \
-    --shard | --shard=* | --out | --out=* | --json)
+    --shard | --shard=* | --out | --out=* | --json | --epsilon | --epsilon=*)
     die "$a is set by the wrapper (FXT_MODEL, FXT_GAINS, FXT_SAMPLES, FXT_SEED, FXT_SHARDS, FXT_OUT)" ;;
-  --gamma0 | --gamma0=* | --rho-v | --rho-v=* | --eta-s | --eta-s=* | --t-bound | --t-bound=* | \
-    --t-rate-bound | --t-rate-bound=* | --t-jump-bound | --t-jump-bound=*)
-    die "$a is not carried into the merge (verify merge re-runs the check from the gain file): put it in the gain file" ;;
   esac
 done
 

@@ -140,7 +140,8 @@ pub struct CheckReport {
 }
 
 /// Options of `verify check` beyond the scenario and the gain file.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
 pub struct CheckOptions {
     /// Proof constants instead of the gain file's (or the default 0.5).
     pub constants: Option<ProofConstants>,

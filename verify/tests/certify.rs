@@ -187,6 +187,28 @@ fn a_premise_below_the_runs_fails_as_the_premise_not_as_a_bound() {
     let gains = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("gains/synthesized_3s.toml");
     let c = certify::certify(&sc, &label, &gains, &quick(), &tiny).unwrap();
     assert!(!c.assumptions_hold && !c.assumptions.hold);
+    // The options are recorded, so shards merge into the same verdict (a merge with the
+    // gain file's premise would pass the premise).
+    assert_eq!(c.check_options, tiny);
+    let dir = tmp("premise-shards");
+    let files: Vec<PathBuf> = (0..2)
+        .map(|i| {
+            let sweep = SweepOptions {
+                shard: (i, 2),
+                ..quick()
+            };
+            let s = certify::certify(&sc, &label, &gains, &sweep, &tiny).unwrap();
+            let f = dir.join(format!("shard{i}.json"));
+            certify::write_atomic(&f, &s).unwrap();
+            f
+        })
+        .collect();
+    let merged = certify::merge(&files).unwrap();
+    assert_eq!(
+        (merged.ok, &merged.failures, &merged.assumptions),
+        (c.ok, &c.failures, &c.assumptions)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
     assert!(c.assumptions.worst_ratio > 1.0 && c.assumptions.worst_run.is_some());
     assert!(
         c.failures.iter().any(|f| f.starts_with("premise failed")),

@@ -40,7 +40,7 @@ use serde::Serialize;
 use std::f64::consts::PI;
 
 /// The free constants of the proofs: `γ₀` (27)–(29), `ρ_v` (A12)–(A14), `η_s` (42)–(43).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, serde::Deserialize)]
 pub struct ProofConstants {
     /// `0 < γ₀ < 1`, split of (26) into (27)–(29).
     pub gamma0: f64,

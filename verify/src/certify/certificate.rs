@@ -96,6 +96,10 @@ pub struct Certificate {
     pub scenario_toml: String,
     /// Sweep settings.
     pub sweep: SweepOptions,
+    /// The check's options (proof constants and premise bounds given on the command
+    /// line); `verify merge` re-runs the check with them.
+    #[serde(default)]
+    pub check_options: crate::check::CheckOptions,
     /// The requirement and sample classes.
     pub requirement: Requirement,
     /// Every constraint holds (`verify check`).
@@ -264,6 +268,8 @@ pub struct Identity<'a> {
     pub scenario: &'a str,
     /// The scenario as run.
     pub scenario_toml: String,
+    /// The check's options.
+    pub check_options: crate::check::CheckOptions,
 }
 
 /// The certificate of check report `report` and runs `runs`.
@@ -381,6 +387,7 @@ pub fn assemble(
         scenario: id.scenario.into(),
         scenario_toml: id.scenario_toml,
         sweep: o.clone(),
+        check_options: id.check_options,
         requirement: req.clone(),
         constraints_ok: report.constraints.iter().all(|c| c.ok),
         violated_constraints: report

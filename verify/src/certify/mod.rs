@@ -194,6 +194,7 @@ pub fn certify_model<G: GeneratedModel<N>, const N: usize>(
         gains_sha256: sha256_file(gains)?,
         scenario: label,
         scenario_toml: stored.to_toml(),
+        check_options: co.clone(),
     };
     Ok(assemble(id, o, &report, duration, runs))
 }
@@ -307,11 +308,13 @@ pub fn merge(paths: &[PathBuf]) -> Result<Certificate, CertifyError> {
             || c.gains_sha256 != first.gains_sha256
             || c.scenario_toml != first.scenario_toml
             || whole(c) != sweep
+            || c.check_options != first.check_options
         {
             return Err(CertifyError::Shard {
                 path: p.display().to_string(),
-                message: "model, gains, scenario or sweep settings differ from the first shard"
-                    .into(),
+                message:
+                    "model, gains, scenario, sweep or check settings differ from the first shard"
+                        .into(),
             });
         }
     }
@@ -344,7 +347,7 @@ pub fn merge(paths: &[PathBuf]) -> Result<Certificate, CertifyError> {
     let merged = fxt_generated::with_model!(sc.model.as_str(), m => {
         let f = gains_file::load_file::<{ m::DOF }>(gains, &sc.model).map_err(CheckError::from)?;
         let x = Experiment::<{ m::DOF }>::new::<m::Generated>(&sc, &first.scenario)?;
-        let report = check::check_experiment::<m::Generated, { m::DOF }>(&x, &first.gains_file, &f, &CheckOptions::default())?;
+        let report = check::check_experiment::<m::Generated, { m::DOF }>(&x, &first.gains_file, &f, &first.check_options)?;
         let id = Identity {
             model: &first.model,
             model_sha256: first.model_sha256.clone(),
@@ -352,6 +355,7 @@ pub fn merge(paths: &[PathBuf]) -> Result<Certificate, CertifyError> {
             gains_sha256,
             scenario: &first.scenario,
             scenario_toml: first.scenario_toml.clone(),
+            check_options: first.check_options.clone(),
         };
         let bound = report.chain.settling_bounds().into_iter().fold(0.0, f64::max);
         let duration = sweep::horizon(sweep.horizon, bound, sc.duration);

@@ -153,6 +153,9 @@ pub fn check_command(a: &CheckArgs) -> Result<(), Box<dyn std::error::Error>> {
     if r.ok {
         Ok(())
     } else {
-        Err(format!("not ok: {} failure(s) (listed above)", r.failures.len()).into())
+        Err(crate::verdict(format!(
+            "not ok: {} failure(s) (listed above)",
+            r.failures.len()
+        )))
     }
 }

@@ -12,6 +12,11 @@
 //! - `verify synthesize --budget T --accuracy ε`: gains for a requirement ([`synthesize`]).
 //! - `verify certify --gains g.toml`: the check confirmed by a sweep of runs ([`certify`]).
 //! - `verify merge shard*.json`: shards of a sweep recombined ([`certify`]).
+//!
+//! Exit status: 0 when the command succeeded (and its certificate, check or synthesis
+//! passed), 1 when it ran but the verdict is negative ([`Verdict`]: a failing certificate,
+//! check or synthesis; the output says why), 2 for an error (bad input, unreadable file,
+//! bad flag), as with `diff` and `grep`.
 
 mod certify;
 mod check;
@@ -98,6 +103,23 @@ fn err(s: impl Into<String>) -> Box<dyn std::error::Error> {
     Box::new(CliError(s.into()))
 }
 
+/// A negative verdict: the command ran and its result fails (exit status 1).
+#[derive(Debug)]
+pub struct Verdict(pub String);
+
+impl std::fmt::Display for Verdict {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Verdict {}
+
+/// A [`Verdict`] as the binary's error type.
+pub fn verdict(s: impl Into<String>) -> Box<dyn std::error::Error> {
+    Box::new(Verdict(s.into()))
+}
+
 /// Restores the default `SIGPIPE` action, so that `verify … | head` ends quietly when
 /// the reader closes the pipe, as other Unix tools do, instead of panicking in `println!`.
 /// (The Rust runtime ignores `SIGPIPE`, turning a closed pipe into a write error.)
@@ -136,9 +158,13 @@ fn main() -> ExitCode {
     restore_sigpipe();
     match run(parse_cli()) {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.is::<Verdict>() => {
+            eprintln!("FAILED: {e}");
+            ExitCode::from(1)
+        }
         Err(e) => {
             eprintln!("error: {e}");
-            ExitCode::FAILURE
+            ExitCode::from(2)
         }
     }
 }
@@ -232,12 +258,14 @@ fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
     match command {
         Command::Certify(args) => {
             if !certify::certify_command(&args)? {
-                return Err(err("the certificate FAILED (see the summary above)"));
+                return Err(verdict(
+                    "the certificate does not pass (see the summary above)",
+                ));
             }
         }
         Command::Merge(args) => {
             if !certify::merge_command(&args)? {
-                return Err(err("the merged certificate FAILED"));
+                return Err(verdict("the merged certificate does not pass"));
             }
         }
         Command::Simulate(args) => simulate::simulate_command(&args)?,

@@ -84,7 +84,9 @@ pub fn main_job() -> Result<(), Box<dyn std::error::Error>> {
             "  synthesis failed ({seconds:.1} s): {}",
             r["synthesis"]["rounds"]
         );
-        return Err("the 3 s requirement could not be synthesised".into());
+        return Err(crate::verdict(
+            "the 3 s requirement could not be synthesised",
+        ));
     }
     let c_synth: Certificate = serde_json::from_str(&std::fs::read_to_string(
         out.with_extension("certificate.json"),

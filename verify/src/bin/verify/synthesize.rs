@@ -91,7 +91,9 @@ pub fn synthesize_command(a: &SynthArgs) -> Result<(), Box<dyn std::error::Error
     if r["ok"] == true {
         Ok(())
     } else {
-        Err("no gain set met the requirement with a passing certificate (see above)".into())
+        Err(crate::verdict(
+            "no gain set met the requirement with a passing certificate (see above)",
+        ))
     }
 }
 
