@@ -412,3 +412,48 @@ fn cli_epsilon_chooses_the_sample_count_and_json_stays_clean() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The settled-phase step is validated, not trusted: a step of 50 ms (500 × dt), far
+/// beyond RK4's stability on this loop, is rolled back to finer steps whenever a
+/// coordinate leaves its regions, so the runs neither stop nor change their measured
+/// times (which fall in the fine-step transient); the integrator check re-runs every
+/// violating run and the runs nearest each limit at dt, so the verdict is the fine step's.
+#[test]
+fn a_far_too_coarse_settled_step_is_rolled_back() {
+    let (sc, label) = scenario_3s();
+    let gains = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("gains/synthesized_3s.toml");
+    let o = CheckOptions::default();
+    let with = |settled_dt| SweepOptions {
+        samples: 4,
+        settled_dt,
+        ..SweepOptions::default()
+    };
+    let fine = certify::certify(&sc, &label, &gains, &with(None), &o).unwrap();
+    let coarse = certify::certify(&sc, &label, &gains, &with(Some(0.05)), &o).unwrap();
+    assert!(fine.ok, "{:?}", fine.failures);
+    assert_eq!(
+        (coarse.ok, coarse.failed_runs),
+        (true, 0),
+        "{:?}",
+        coarse.failures
+    );
+    assert_eq!(coarse.measured.observer, fine.measured.observer);
+    assert_eq!(coarse.measured.reaching, fine.measured.reaching);
+    assert_eq!(coarse.measured.settling, fine.measured.settling);
+    let ic = coarse.integrator_check.as_ref().unwrap();
+    assert_eq!((ic.dt, ic.settled_dt), (1e-4, Some(0.05)));
+    // At 50 ms the settled runs chatter beyond the premise: those runs violate at the
+    // coarse step and not at dt, so they were re-run and their verdict changed.
+    assert!(!ic.verdict_changed.is_empty(), "{ic:?}");
+    assert!(ic.verdict_changed.iter().all(|k| ic.rechecked.contains(k)));
+    assert!(ic
+        .max_change
+        .iter()
+        .any(|(m, d)| m == "premise" && *d > 0.1));
+    // Rechecked runs are the fine-step runs.
+    for k in &ic.rechecked {
+        assert_eq!(coarse.runs[*k], fine.runs[*k]);
+    }
+    // Without a settled step there is nothing to recheck.
+    assert!(fine.integrator_check.unwrap().rechecked.is_empty());
+}

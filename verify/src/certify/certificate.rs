@@ -1,6 +1,7 @@
 //! The certificate: a check report, the sweep's runs, and the verdict.
 
 use super::guarantee::{self, Guarantee};
+use super::recheck::IntegratorCheck;
 use super::sweep::{RunResult, SweepOptions};
 use crate::bounds::{Chain, DisturbanceBounds};
 use crate::check::CheckReport;
@@ -126,6 +127,9 @@ pub struct Certificate {
     /// drawn from the sweep's distribution violates a per-run condition ([`Judge`]) with
     /// probability at most `violation_probability_bound`.
     pub guarantee: Guarantee,
+    /// The runs closest to each limit re-run at the fine step throughout, and how far the
+    /// settled-phase step had moved them ([`super::recheck`]; `None` in a shard).
+    pub integrator_check: Option<IntegratorCheck>,
     /// The run with the longest settling time relative to its bound (or the first failed run).
     pub worst_run: Option<RunResult>,
     /// Runs that stopped.
@@ -231,28 +235,71 @@ impl Judge {
         }
     }
 
-    /// Whether run `r` violates a per-run condition.
+    /// Whether run `r` violates a per-run condition: it stopped, or one of its
+    /// [`Self::margins`] exceeds 1.
     pub fn violates(&self, r: &RunResult) -> bool {
-        let Some(p) = &r.probe else { return true };
-        if r.error.is_some() || premise_ratio(p, &self.premise) > 1.0 {
-            return true;
-        }
-        let beyond =
-            |meas: &[f64], bound: &[f64]| meas.iter().zip(bound).any(|(m, b)| m.is_nan() || m > b);
+        r.error.is_some()
+            || r.probe.is_none()
+            || self.margins(r).iter().any(|(_, m)| m.is_nan() || *m > 1.0)
+    }
+
+    /// Run `r`'s measurements relative to their limits, the largest over coordinates for
+    /// each of [`MARGINS`] (`> 1`: violated; `NaN` when a measurement is missing; `0` for
+    /// a condition the requirement does not have, and every margin of a stopped run).
+    pub fn margins(&self, r: &RunResult) -> [(&'static str, f64); 7] {
+        let Some(p) = &r.probe else {
+            return MARGINS.map(|m| (m, 0.0));
+        };
+        let worst = |meas: &[f64], limit: &[f64]| {
+            meas.iter()
+                .zip(limit)
+                .map(|(m, l)| if m.is_nan() { f64::NAN } else { m / l })
+                .fold(0.0, |a: f64, b| {
+                    if a.is_nan() || b.is_nan() {
+                        f64::NAN
+                    } else {
+                        a.max(b)
+                    }
+                })
+        };
         let b = &self.bounds;
         let q = &self.requirement;
-        let opt = |v: &Option<Vec<f64>>| v.clone().unwrap_or_default();
-        beyond(&opt(&p.observer_time), &b.observer)
-            || beyond(&opt(&p.reaching_time), &b.reaching)
-            || beyond(&p.settling_time, &b.settling)
-            || q.budget
-                .is_some_and(|t| p.settling_time.iter().any(|x| x.is_nan() || *x > t))
-            || beyond(&opt(&p.steady_mean_abs_error), &q.accuracy)
-            || q.torque_limit
-                .as_ref()
-                .is_some_and(|lim| beyond(r.max_abs_torque.as_deref().unwrap_or_default(), lim))
+        let nan = |v: &Option<Vec<f64>>, n: usize| v.clone().unwrap_or_else(|| vec![f64::NAN; n]);
+        let n = b.settling.len();
+        let budget = q
+            .budget
+            .map_or(0.0, |t| worst(&p.settling_time, &vec![t; n]));
+        let torque = q
+            .torque_limit
+            .as_ref()
+            .map_or(0.0, |lim| worst(&nan(&r.max_abs_torque, n), lim));
+        [
+            ("premise", premise_ratio(p, &self.premise)),
+            ("observer", worst(&nan(&p.observer_time, n), &b.observer)),
+            ("reaching", worst(&nan(&p.reaching_time, n), &b.reaching)),
+            ("settling", worst(&p.settling_time, &b.settling)),
+            ("budget", budget),
+            (
+                "steady_error",
+                worst(&nan(&p.steady_mean_abs_error, n), &q.accuracy),
+            ),
+            ("torque", torque),
+        ]
     }
 }
+
+/// The names of [`Judge::margins`]: the premise (rate and jump of `T` over their bounds),
+/// the observer, reaching and settling times over their bounds, the settling time over
+/// the budget, the steady mean `|e|` over the accuracy, the peak torque over its limit.
+pub const MARGINS: [&str; 7] = [
+    "premise",
+    "observer",
+    "reaching",
+    "settling",
+    "budget",
+    "steady_error",
+    "torque",
+];
 
 /// The identity of what was certified.
 pub struct Identity<'a> {
@@ -279,6 +326,7 @@ pub fn assemble(
     report: &CheckReport,
     duration: f64,
     mut runs: Vec<RunResult>,
+    integrator_check: Option<IntegratorCheck>,
 ) -> Certificate {
     runs.sort_by_key(|r| r.sample.index);
     let n = report.dof;
@@ -417,6 +465,7 @@ pub fn assemble(
         assumptions: a,
         failed_runs: failed.len(),
         guarantee,
+        integrator_check,
         worst_run,
         runs,
     }
@@ -495,6 +544,28 @@ pub fn render(c: &Certificate) -> String {
         g.epsilon
             .map_or(String::new(), |e| format!(" (target epsilon {e:e})"))
     );
+    if let Some(ic) = &c.integrator_check {
+        let changes: Vec<String> = ic
+            .max_change
+            .iter()
+            .filter(|(_, d)| *d != 0.0)
+            .map(|(name, d)| format!("{name} {d:.1e}"))
+            .collect();
+        let _ = writeln!(
+            s,
+            "  integrator: RK4 dt {:e} s{}; runs {:?} re-run at dt throughout, margin change (of the limit): {}{}",
+            ic.dt,
+            ic.settled_dt
+                .map_or(String::new(), |h| format!(", {h:e} s once in the regions")),
+            ic.rechecked,
+            if changes.is_empty() { "none".into() } else { changes.join(", ") },
+            if ic.verdict_changed.is_empty() {
+                String::new()
+            } else {
+                format!("; verdict changed on {:?}", ic.verdict_changed)
+            }
+        );
+    }
     let a = &c.assumptions;
     let _ = writeln!(
         s,

@@ -20,10 +20,12 @@
 
 pub mod certificate;
 pub mod guarantee;
+pub mod recheck;
 pub mod sweep;
 
 pub use certificate::{assemble, render, Certificate, Identity, Judge};
 pub use guarantee::{clopper_pearson_upper, samples_for, Guarantee};
+pub use recheck::IntegratorCheck;
 pub use sweep::{
     horizon, probe_config, run_sample, sample, Horizon, RunResult, Sample, SweepOptions,
     CONFIDENCE, SETTLED_DT,
@@ -144,19 +146,28 @@ fn certificate_scenario(
     Ok(sc)
 }
 
-/// Checks `gains` on scenario `sc` (`label`) for model `G` and runs this shard's samples
-/// (in parallel; a progress bar on a terminal).
-pub fn certify_model<G: GeneratedModel<N>, const N: usize>(
+/// A sweep set up: the experiment with the run length and settled step, the check report,
+/// the probe and the judge.
+struct Prepared<const N: usize> {
+    x: Experiment<N>,
+    report: check::CheckReport,
+    probe: crate::sim::ProbeConfig,
+    judge: Judge,
+    duration: f64,
+}
+
+/// Checks the gain file of certificate scenario `sc` (`gains.file` set) and sets the sweep
+/// up: runs last [`sweep::horizon`], the steady window starts at the budget or the
+/// settling bound, whichever is first.
+fn prepare<G: GeneratedModel<N>, const N: usize>(
     sc: &Scenario,
     label: &str,
     gains: &Path,
     o: &SweepOptions,
     co: &CheckOptions,
-) -> Result<Certificate, CertifyError> {
-    validate(o)?;
-    let sc = certificate_scenario(sc, label, gains)?;
+) -> Result<Prepared<N>, CertifyError> {
     let f = gains_file::load_file::<N>(gains, G::NAME).map_err(CheckError::from)?;
-    let mut sc = sc;
+    let mut sc = sc.clone();
     check::merge_requirement(&mut sc, &f);
     let mut x = Experiment::<N>::new::<G>(&sc, label)?;
     let report = check::check_experiment::<G, N>(&x, &gains.display().to_string(), &f, co)?;
@@ -170,22 +181,46 @@ pub fn certify_model<G: GeneratedModel<N>, const N: usize>(
     x.config.duration = duration;
     x.config.settled_dt = o.settled_dt;
     let probe = probe_config(&x.requirement, &report.chain, steady_from, duration);
+    let judge = Judge::new(&report);
+    Ok(Prepared {
+        x,
+        report,
+        probe,
+        judge,
+        duration,
+    })
+}
+
+/// Checks `gains` on scenario `sc` (`label`) for model `G` and runs this shard's samples
+/// (in parallel; a progress bar on a terminal); a whole sweep (not a shard) ends with the
+/// integrator check ([`recheck`]).
+pub fn certify_model<G: GeneratedModel<N>, const N: usize>(
+    sc: &Scenario,
+    label: &str,
+    gains: &Path,
+    o: &SweepOptions,
+    co: &CheckOptions,
+) -> Result<Certificate, CertifyError> {
+    validate(o)?;
+    let sc = certificate_scenario(sc, label, gains)?;
+    let p = prepare::<G, N>(&sc, label, gains, o, co)?;
     let indices: Vec<usize> = (0..o.samples)
         .filter(|k| k % o.shard.1 == o.shard.0)
         .collect();
-    let judge = Judge::new(&report);
     let progress = Progress::new(indices.len(), G::NAME);
-    let runs: Vec<RunResult> = indices
+    let mut runs: Vec<RunResult> = indices
         .par_iter()
         .map(|&k| {
-            let r = run_sample::<G, N>(&x, &sample(&x, o.seed, k), &probe);
-            progress.done(judge.violates(&r));
+            let r = run_sample::<G, N>(&p.x, &sample(&p.x, o.seed, k), &p.probe);
+            progress.done(p.judge.violates(&r));
             r
         })
         .collect();
     progress.finish();
+    let integrator_check =
+        (o.shard.1 == 1).then(|| recheck::recheck::<G, N>(&p.x, &p.probe, o, &p.judge, &mut runs));
     // The scenario as stored: its gain file is the certificate's own `gains_file`.
-    let mut stored = sc.clone();
+    let mut stored = p.x.scenario.clone();
     stored.gains.file = None;
     let id = Identity {
         model: G::NAME,
@@ -196,7 +231,14 @@ pub fn certify_model<G: GeneratedModel<N>, const N: usize>(
         scenario_toml: stored.to_toml(),
         check_options: co.clone(),
     };
-    Ok(assemble(id, o, &report, duration, runs))
+    Ok(assemble(
+        id,
+        o,
+        &p.report,
+        p.duration,
+        runs,
+        integrator_check,
+    ))
 }
 
 /// A progress bar on standard error (drawn only on a terminal, so `--json` output and
@@ -344,22 +386,20 @@ pub fn merge(paths: &[PathBuf]) -> Result<Certificate, CertifyError> {
     }
     let mut sc = Scenario::from_toml_str(&first.scenario_toml, &first.scenario)?;
     sc.gains.file = Some(absolute(gains));
+    let id = Identity {
+        model: &first.model,
+        model_sha256: first.model_sha256.clone(),
+        gains,
+        gains_sha256,
+        scenario: &first.scenario,
+        scenario_toml: first.scenario_toml.clone(),
+        check_options: first.check_options.clone(),
+    };
+    runs.sort_by_key(|r| r.sample.index);
     let merged = fxt_generated::with_model!(sc.model.as_str(), m => {
-        let f = gains_file::load_file::<{ m::DOF }>(gains, &sc.model).map_err(CheckError::from)?;
-        let x = Experiment::<{ m::DOF }>::new::<m::Generated>(&sc, &first.scenario)?;
-        let report = check::check_experiment::<m::Generated, { m::DOF }>(&x, &first.gains_file, &f, &first.check_options)?;
-        let id = Identity {
-            model: &first.model,
-            model_sha256: first.model_sha256.clone(),
-            gains,
-            gains_sha256,
-            scenario: &first.scenario,
-            scenario_toml: first.scenario_toml.clone(),
-            check_options: first.check_options.clone(),
-        };
-        let bound = report.chain.settling_bounds().into_iter().fold(0.0, f64::max);
-        let duration = sweep::horizon(sweep.horizon, bound, sc.duration);
-        Ok::<_, CertifyError>(assemble(id, &sweep, &report, duration, runs))
+        let p = prepare::<m::Generated, { m::DOF }>(&sc, &first.scenario, gains, &sweep, &first.check_options)?;
+        let check = recheck::recheck::<m::Generated, { m::DOF }>(&p.x, &p.probe, &sweep, &p.judge, &mut runs);
+        Ok::<_, CertifyError>(assemble(id, &sweep, &p.report, p.duration, runs, Some(check)))
     });
     merged.ok_or_else(|| CheckError::UnknownModel(sc.model.clone(), check::model_names()))?
 }

@@ -448,6 +448,13 @@ impl<const N: usize> MetricsAccumulator<N> {
         self.probe.as_ref().is_some_and(|p| p.inside)
     }
 
+    /// Marks the last probe sample as outside the regions (a coarse step that failed).
+    pub(crate) fn mark_outside(&mut self) {
+        if let Some(p) = &mut self.probe {
+            p.inside = false;
+        }
+    }
+
     /// One probe sample (no-op without a probe), weighted like [`Self::push`].
     #[inline]
     pub(crate) fn push_probe(&mut self, t: f64, x: &ProbeSample<'_, N>, w: f64) {

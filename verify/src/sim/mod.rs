@@ -379,6 +379,16 @@ impl<const N: usize> Signals<N> {
     }
 }
 
+/// Where coarse stepping began ([`SimConfig::settled_dt`]): the fine-grid index, the
+/// state and the monitor's bookkeeping.
+struct Checkpoint<const N: usize, X> {
+    k: usize,
+    y: SimState<N, X>,
+    acc: MetricsAccumulator<N>,
+    records: usize,
+    next_record: f64,
+}
+
 /// The run's bookkeeping: metrics, recording, and the checks that stop it.
 struct Monitor<'c, 'a, const N: usize, P, NM, C: Controller<N>, R, D> {
     cl: &'c ClosedLoop<'a, P, NM, C, R, D>,
@@ -699,15 +709,41 @@ where
         let mut steps = 0usize;
         let mut sig = Signals::new();
         let mut k = 0usize; // position on the fine grid t = k·dt
+                            // Coarse stepping is trusted only while every coordinate stays in its regions: the
+                            // state where it began is kept, and if a coordinate leaves a region during coarse
+                            // steps (a real excursion, or the coarse step's own instability on a stiff model)
+                            // the run goes back there and continues with half the coarse step, down to `dt`.
+                            // A run whose coarse steps never leave the regions keeps them; any other run's
+                            // result is that of a finer step from the last checkpoint on.
+        let mut checkpoint: Option<Checkpoint<N, C::State>> = None;
+        let mut max_stride = cfg
+            .settled_dt
+            .map_or(1, |h| ((h / dt).round() as usize).max(1));
         while k < fine_steps {
             let t = k as f64 * dt;
+            let coarse = max_stride > 1 && mon.acc.probe_inside();
+            if coarse && checkpoint.is_none() {
+                checkpoint = Some(Checkpoint {
+                    k,
+                    y,
+                    acc: mon.acc.clone(),
+                    records: mon.records.len(),
+                    next_record: mon.next_record,
+                });
+            } else if !coarse {
+                if let Some(c) = checkpoint.take() {
+                    (k, y, mon.acc, mon.next_record) = (c.k, c.y, c.acc, c.next_record);
+                    mon.records.truncate(c.records);
+                    max_stride /= 2;
+                    continue;
+                }
+            }
             // Coarse steps are whole multiples of dt, so the grid stays k·dt and stage 4
             // lands on the next grid time exactly (h = t_next − t).
-            let stride = match cfg.settled_dt {
-                Some(h) if mon.acc.probe_inside() => {
-                    ((h / dt).round() as usize).clamp(1, fine_steps - k)
-                }
-                _ => 1,
+            let stride = if coarse {
+                max_stride.min(fine_steps - k)
+            } else {
+                1
             };
             let t_next = (k + stride) as f64 * dt;
             let h = t_next - t;
@@ -717,8 +753,22 @@ where
                 evals += 1;
                 self.rhs(&mut sig, t, y).map(|(dy, _)| dy)
             };
-            y = rk4_step(&mut f, t, &y, &k1, h)?;
-            mon.check(t_next, &y.q, &y.qd, Some(&y.x))?;
+            y = match rk4_step(&mut f, t, &y, &k1, h) {
+                Ok(y) => y,
+                // A coarse step that fails (non-finite state) is rolled back like an exit.
+                Err(_) if coarse => {
+                    mon.acc.mark_outside();
+                    continue;
+                }
+                Err(e) => return Err(e),
+            };
+            match mon.check(t_next, &y.q, &y.qd, Some(&y.x)) {
+                Err(_) if coarse => {
+                    mon.acc.mark_outside();
+                    continue;
+                }
+                r => r?,
+            }
             k += stride;
             steps += 1;
         }
