@@ -68,6 +68,7 @@ pub mod nominal;
 pub mod observer;
 pub mod paper;
 pub mod reaching;
+pub mod shared;
 pub mod signal;
 pub mod state;
 
@@ -91,5 +92,6 @@ pub use observer::{DisturbanceObserver, NoObserver, ObserverInput};
 pub use reaching::{
     ArctanReachingGains, ArctanReachingLaw, DoublePowerReachingGains, DoublePowerReachingLaw,
 };
+pub use shared::{Shared, StageCache};
 pub use signal::Harmonic;
 pub use state::{ControllerState, NoState, StateLabel, StateVector};

@@ -46,16 +46,20 @@ pub struct IntegratorCheck {
 /// stopped at the fine step or in the transient, which is integrated at `dt`.
 fn closest_to_limits(runs: &[RunResult], judge: &Judge) -> Vec<usize> {
     let margins: Vec<_> = runs.iter().map(|r| judge.margins(r)).collect();
-    let mut picked: Vec<usize> = (0..runs.len())
-        .filter(|&i| runs[i].error.is_none() && judge.violates(&runs[i]))
+    let mut taken: Vec<bool> = runs
+        .iter()
+        .map(|r| r.error.is_some() || judge.violates(r))
         .collect();
-    for k in 0..MARGINS.len() {
+    let mut picked: Vec<usize> = (0..runs.len())
+        .filter(|&i| taken[i] && runs[i].error.is_none())
+        .collect();
+    for (k, _) in MARGINS.iter().enumerate() {
         let best = (0..runs.len())
-            .filter(|&i| runs[i].error.is_none())
+            .filter(|&i| !taken[i])
             .max_by(|&a, &b| margins[a][k].1.total_cmp(&margins[b][k].1));
         // A margin of 0 everywhere is a condition the requirement does not have.
-        let best = best.filter(|&i| margins[i][k].1 != 0.0 && !picked.contains(&i));
-        if let Some(i) = best {
+        if let Some(i) = best.filter(|&i| margins[i][k].1 != 0.0) {
+            taken[i] = true;
             picked.push(i);
         }
     }

@@ -10,7 +10,7 @@ use fxt_control::nftsmc::{
 };
 use fxt_control::{
     AccelerationSource, Controller, Dynamics, Fasmdob, Ftdob, GainError, GeneratedModel, Harmonic,
-    NoObserver, ObserverSurface, Reference, Scaled,
+    NoObserver, ObserverSurface, Reference, Scaled, Shared, StageCache,
 };
 use std::collections::BTreeMap;
 
@@ -225,17 +225,24 @@ impl<const N: usize> Experiment<N> {
             specialized: self.plant_params.is_none() && self.nominal_params.is_none(),
         };
         if env.specialized {
-            // Constant-folded code for both (the common case; ~35 % faster dynamics).
-            let nominal = Scaled::new(G::specialized(), f).map_err(ge)?;
-            env.dispatch(&G::specialized(), &nominal)
+            // Constant-folded code for both (the common case; ~35 % faster dynamics), and
+            // one evaluation of H and Cq̇ + g per state for the plant and the nominal
+            // model H₀ = fH alike (fxt_control::shared).
+            let cache = StageCache::new();
+            let plant = Shared::new(G::specialized(), &cache);
+            let nominal = Scaled::new(Shared::new(G::specialized(), &cache), f).map_err(ge)?;
+            env.dispatch(&plant, &nominal)
         } else {
             let model = |v: &Option<Vec<f64>>, k: f64| {
                 G::parametric(v.as_deref().unwrap_or(G::URDF_PARAMS), k)
                     .expect("one value per parameter")
             };
+            // Different parameters: one cache each (the controller's inverse dynamics and
+            // the observer's nominal acceleration still share theirs).
+            let (plant_cache, nominal_cache) = (StageCache::new(), StageCache::new());
             env.dispatch(
-                &model(&self.plant_params, 1.0),
-                &model(&self.nominal_params, f),
+                &Shared::new(model(&self.plant_params, 1.0), &plant_cache),
+                &Shared::new(model(&self.nominal_params, f), &nominal_cache),
             )
         }
     }
