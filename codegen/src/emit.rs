@@ -616,6 +616,19 @@ fn inherent(
     items
 }
 
+/// `Dynamics::floating_base_twist` of a free-floating model: its inherent `base_twist`
+/// (nothing for other models, which keep the trait's `None`).
+fn floating_base_twist(d: &Dynamics, ty: TokenStream) -> TokenStream {
+    if d.base_twist.is_none() {
+        return TokenStream::new();
+    }
+    quote! {
+        fn floating_base_twist(&self, q: &[f64; DOF], qd: &[f64; DOF]) -> Option<([f64; 3], [f64; 3])> {
+            Some(#ty::base_twist(self, q, qd))
+        }
+    }
+}
+
 fn doc(s: &str) -> TokenStream {
     let lit = Literal::string(s);
     quote!(#[doc = #lit])
@@ -698,6 +711,8 @@ pub fn emit_module(model: &Model, derived: &Derived, opts: &EmitOptions) -> Resu
     } = functions(&derived.specialized, &empty, &rt, quote!());
     let par_inherent = inherent(pd, &dmap, &math, quote!(let d = &self.derived;));
     let spec_inherent = inherent(&derived.specialized, &empty, &math, quote!());
+    let par_twist = floating_base_twist(pd, quote!(Model));
+    let spec_twist = floating_base_twist(&derived.specialized, quote!(Specialized));
     let leaf_names: Vec<Literal> = derived
         .specialized
         .leaf_jacobians
@@ -865,6 +880,7 @@ pub fn emit_module(model: &Model, derived: &Derived, opts: &EmitOptions) -> Resu
                     COORDINATES
                 }
                 #par_funcs
+                #par_twist
             }
 
             /// The model with the URDF's parameters folded into the code.
@@ -881,6 +897,7 @@ pub fn emit_module(model: &Model, derived: &Derived, opts: &EmitOptions) -> Resu
                     COORDINATES
                 }
                 #spec_funcs
+                #spec_twist
             }
 
             /// This module as a `GeneratedModel` (of the runtime crate), for code that is

@@ -71,6 +71,18 @@ pub trait Dynamics<const N: usize> {
         tau: &[f64; N],
     ) -> Result<[f64; N], SingularInertia>;
 
+    /// The base twist `(ω₀, v₀)` that the rates `q̇` imply under zero momentum (angular
+    /// velocity of the base and velocity of its frame origin, base-frame components), for
+    /// models with a free-floating base; `None` otherwise.
+    ///
+    /// Generated free-floating modules answer with their inherent `base_twist`, so code
+    /// that is generic over models (bindings, simulators) can reach the momentum map
+    /// without knowing the base kind at compile time. The default is `None`.
+    fn floating_base_twist(&self, q: &[f64; N], qd: &[f64; N]) -> Option<([f64; 3], [f64; 3])> {
+        let _ = (q, qd);
+        None
+    }
+
     /// Kinetic energy `½ q̇ᵀ H(q) q̇`.
     fn kinetic_energy(&self, q: &[f64; N], qd: &[f64; N]) -> f64 {
         let h = self.mass_matrix(q);

@@ -195,6 +195,27 @@ fn momentum_map_and_generalized_jacobians_match_reference() {
 }
 
 #[test]
+fn floating_base_twist_is_the_inherent_base_twist_and_none_for_a_fixed_base() {
+    use fxt_tests::floating_7dof as m;
+    let par = m::Model::default();
+    for (q, qd) in fxt_verify::timing::sample_states::<{ m::DOF }>(5, 3) {
+        assert_eq!(
+            m::Specialized.floating_base_twist(&q, &qd),
+            Some(m::Specialized.base_twist(&q, &qd))
+        );
+        assert_eq!(
+            par.floating_base_twist(&q, &qd),
+            Some(par.base_twist(&q, &qd))
+        );
+    }
+    use fxt_tests::iiwa as f;
+    for (q, qd) in fxt_verify::timing::sample_states::<{ f::DOF }>(2, 3) {
+        assert_eq!(f::Specialized.floating_base_twist(&q, &qd), None);
+        assert_eq!(f::Model::default().floating_base_twist(&q, &qd), None);
+    }
+}
+
+#[test]
 fn dual_arm_has_one_jacobian_per_arm() {
     assert_eq!(
         fxt_tests::dual_iiwa::LEAF_LINKS,

@@ -2182,6 +2182,13 @@ pub mod free_arm {
             }
             Ok([x192, x191])
         }
+        fn floating_base_twist(
+            &self,
+            q: &[f64; DOF],
+            qd: &[f64; DOF],
+        ) -> Option<([f64; 3], [f64; 3])> {
+            Some(Model::base_twist(self, q, qd))
+        }
     }
     /// The model with the URDF's parameters folded into the code.
     #[derive(Clone, Copy, Debug, Default)]
@@ -3771,6 +3778,13 @@ pub mod free_arm {
                 });
             }
             Ok([x146, x145])
+        }
+        fn floating_base_twist(
+            &self,
+            q: &[f64; DOF],
+            qd: &[f64; DOF],
+        ) -> Option<([f64; 3], [f64; 3])> {
+            Some(Specialized::base_twist(self, q, qd))
         }
     }
     /// This module as a `GeneratedModel` (of the runtime crate), for code that is

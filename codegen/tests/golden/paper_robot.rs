@@ -944,6 +944,13 @@ pub mod paper_robot {
             }
             Ok([x49, x48, x47])
         }
+        fn floating_base_twist(
+            &self,
+            q: &[f64; DOF],
+            qd: &[f64; DOF],
+        ) -> Option<([f64; 3], [f64; 3])> {
+            Some(Model::base_twist(self, q, qd))
+        }
     }
     /// The model with the URDF's parameters folded into the code.
     #[derive(Clone, Copy, Debug, Default)]
@@ -1185,6 +1192,13 @@ pub mod paper_robot {
                 });
             }
             Ok([x30, x29, x28])
+        }
+        fn floating_base_twist(
+            &self,
+            q: &[f64; DOF],
+            qd: &[f64; DOF],
+        ) -> Option<([f64; 3], [f64; 3])> {
+            Some(Specialized::base_twist(self, q, qd))
         }
     }
     /// This module as a `GeneratedModel` (of the runtime crate), for code that is
