@@ -13,6 +13,8 @@ import subprocess
 
 import pytest
 
+import fxt
+
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 
@@ -52,15 +54,26 @@ class Cli:
         assert out.strip(), f"verify {' '.join(map(str, args))} printed no JSON (exit {code}): {err}"
         return json.loads(out)
 
+    def models(self):
+        """The models compiled into the CLI (`verify models`)."""
+        code, out, err = self.run("models")
+        assert code == 0, err
+        return [line.split()[0] for line in out.splitlines() if line.strip()]
+
     def error(self, *args):
-        """The message `verify args…` prints after `error: ` (it must fail)."""
+        """The message `verify args…` prints after `error: ` (it must fail).
+
+        Messages about an unknown model list the compiled models; where the module was
+        built with other models than the CLI (`FXT_MODEL_DIR`), the list is the module's."""
         code, _, err = self.run(*args)
         assert code != 0, f"verify {' '.join(map(str, args))} did not fail"
         lines = err.splitlines()
         starts = [i for i, l in enumerate(lines) if l.startswith("error: ")]
         assert starts, err
         # The message runs to the end (TOML parse errors span several lines).
-        return "\n".join(lines[starts[-1]:])[len("error: "):]
+        msg = "\n".join(lines[starts[-1]:])[len("error: "):]
+        ours, theirs = ", ".join(fxt.models()), ", ".join(self.models())
+        return msg.replace(f"generated models: {theirs}", f"generated models: {ours}")
 
 
 @pytest.fixture(scope="session")
