@@ -103,9 +103,10 @@ pub fn overrides(d: &Bound<'_, PyDict>, prefix: &str, sets: &mut Vec<String>) ->
         } else {
             format!("{prefix}.{key}")
         };
+        // A dict changes its fields one by one (an empty one changes nothing).
         match v.cast::<PyDict>() {
-            Ok(sub) if !sub.is_empty() => overrides(sub, &path, sets)?,
-            _ => {
+            Ok(sub) => overrides(sub, &path, sets)?,
+            Err(_) => {
                 let value = to_toml(&v, &path)?;
                 sets.push(format!("{path}={value}"));
             }

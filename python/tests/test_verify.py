@@ -234,7 +234,7 @@ def test_simulate_equals_the_cli_json_and_csv(cli, tmp_path):
 @needs_tomllib
 def test_simulate_override_forms_and_dict_scenarios_agree():
     base = fxt.simulate(CASE1, **SHORT)
-    nested = fxt.simulate(CASE1, duration=2.0, simulation={"dt": 5e-4})
+    nested = fxt.simulate(CASE1, duration=2.0, simulation={"dt": 5e-4}, initial={})
     with open(CASE1, "rb") as f:
         sc = tomllib.load(f)
     from_dict = fxt.simulate(sc, **SHORT)
