@@ -96,6 +96,11 @@ impl<const N: usize, M: Dynamics<N>> Dynamics<N> for Scaled<M> {
             .forward_dynamics(q, qd, &scale_vec(1.0 / self.factor, *tau))
     }
 
+    /// The inner model's: scaling every inertia by `k` leaves the momentum map unchanged.
+    fn floating_base_twist(&self, q: &[f64; N], qd: &[f64; N]) -> Option<([f64; 3], [f64; 3])> {
+        self.inner.floating_base_twist(q, qd)
+    }
+
     fn kinetic_energy(&self, q: &[f64; N], qd: &[f64; N]) -> f64 {
         self.factor * self.inner.kinetic_energy(q, qd)
     }

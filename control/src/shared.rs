@@ -117,10 +117,8 @@ impl<const N: usize> Evaluation<N> {
     /// `H a + b`.
     fn inverse(&self, a: &[f64; N]) -> [f64; N] {
         let mut tau = self.bias;
-        for i in 0..N {
-            for j in 0..N {
-                tau[i] += self.h[i][j] * a[j];
-            }
+        for (tau_i, h_i) in tau.iter_mut().zip(&self.h) {
+            *tau_i = h_i.iter().zip(a).fold(*tau_i, |acc, (h, a)| acc + h * a);
         }
         tau
     }
@@ -130,11 +128,11 @@ impl<const N: usize> Evaluation<N> {
         let d = self.d?;
         let mut x = [0.0; N];
         for i in 0..N {
-            let mut v = tau[i] - self.bias[i];
-            for k in 0..i {
-                v -= self.l[i][k] * x[k];
-            }
-            x[i] = v;
+            let rhs = tau[i] - self.bias[i];
+            x[i] = self.l[i][..i]
+                .iter()
+                .zip(&x[..i])
+                .fold(rhs, |v, (l, x)| v - l * x);
         }
         for i in 0..N {
             x[i] /= d[i];
@@ -206,6 +204,10 @@ impl<M: Dynamics<N>, const N: usize> Dynamics<N> for Shared<'_, M, N> {
         tau: &[f64; N],
     ) -> Result<[f64; N], SingularInertia> {
         self.with(q, qd, |e| e.forward(tau))
+    }
+
+    fn floating_base_twist(&self, q: &[f64; N], qd: &[f64; N]) -> Option<([f64; 3], [f64; 3])> {
+        self.model.floating_base_twist(q, qd)
     }
 
     fn kinetic_energy(&self, q: &[f64; N], qd: &[f64; N]) -> f64 {

@@ -207,6 +207,15 @@ fn floating_base_twist_is_the_inherent_base_twist_and_none_for_a_fixed_base() {
             par.floating_base_twist(&q, &qd),
             Some(par.base_twist(&q, &qd))
         );
+        // Wrappers forward it: a uniformly scaled model has the same momentum map.
+        let cache = fxt_control::StageCache::new();
+        let wrapped =
+            fxt_control::Scaled::new(fxt_control::Shared::new(m::Specialized, &cache), 0.8)
+                .unwrap();
+        assert_eq!(
+            wrapped.floating_base_twist(&q, &qd),
+            Some(m::Specialized.base_twist(&q, &qd))
+        );
     }
     use fxt_tests::iiwa as f;
     for (q, qd) in fxt_verify::timing::sample_states::<{ f::DOF }>(2, 3) {
