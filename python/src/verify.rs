@@ -663,14 +663,18 @@ fn shard(v: Option<&Bound<'_, PyAny>>) -> PyResult<(usize, usize)> {
 /// ``samples`` closed-loop runs under sampled perturbations (seeded by ``seed``).
 ///
 /// ``gains`` is a gain file path or a dict (as for ``check``). Keyword arguments are the
-/// CLI's flags: ``samples``, ``seed``, ``shard`` (``"i/N"``), ``duration``, ``dt``,
+/// CLI's flags: ``samples`` (default 64, or the count ``epsilon`` needs), ``confidence``
+/// (of the Clopper–Pearson guarantee, default 0.95), ``epsilon`` (run as many samples as
+/// zero violations need to certify this violation probability; not with ``samples``),
+/// ``seed``, ``shard`` (``"i/N"``), ``duration``, ``dt``,
 /// ``horizon`` (``"bound"`` or ``"scenario"``), ``settled_dt`` (0: the scenario's step
 /// throughout), ``out`` (also write the certificate there, atomically), and those of
 /// ``check``. Returns the certificate as a dict; ``certificate["ok"]`` is False when it
 /// fails (nothing is raised for that).
 #[pyfunction]
 #[pyo3(signature = (
-    model, gains, *, samples = 64, seed = 1, shard = None, duration = None, dt = None,
+    model, gains, *, samples = None, confidence = certify_lib::CONFIDENCE, epsilon = None,
+    seed = 1, shard = None, duration = None, dt = None,
     horizon = "bound", settled_dt = certify_lib::SETTLED_DT, out = None, scenario = None,
     overrides = None, budget = None, accuracy = None, torque_limit = None, gamma0 = None,
     rho_v = None, eta_s = None, t_bound = None, t_rate_bound = None, t_jump_bound = None
@@ -680,7 +684,9 @@ pub fn certify<'py>(
     py: Python<'py>,
     model: &str,
     gains: &Bound<'py, PyAny>,
-    samples: usize,
+    samples: Option<usize>,
+    confidence: f64,
+    epsilon: Option<f64>,
     seed: u64,
     shard: Option<&Bound<'py, PyAny>>,
     duration: Option<f64>,
@@ -705,8 +711,21 @@ pub fn certify<'py>(
             "settled_dt = {settled_dt}: must be finite and >= 0"
         )));
     }
+    certify_lib::guarantee::validate(confidence, epsilon).map_err(value_error)?;
+    let samples = match (samples, epsilon) {
+        (Some(_), Some(_)) => {
+            return Err(value_error(
+                "samples and epsilon: give one (epsilon chooses the sample count)",
+            ))
+        }
+        (Some(n), None) => n,
+        (None, Some(e)) => certify_lib::samples_for(e, confidence),
+        (None, None) => 64,
+    };
     let sweep = SweepOptions {
         samples,
+        confidence,
+        epsilon,
         seed,
         shard: self::shard(shard)?,
         horizon: match horizon {

@@ -165,6 +165,8 @@ def test_check_options_are_validated():
         (SYNTH, ["--samples", "4", "--seed", "3"], {"samples": 4, "seed": 3}),
         (SYNTH, ["--samples", "3", "--seed", "11", "--dt", "2e-4", "--settled-dt", "0", "--shard", "1/2"], {"samples": 3, "seed": 11, "dt": 2e-4, "settled_dt": 0, "shard": "1/2"}),
         (TABLE2, ["--samples", "2", "--seed", "5", "--budget", "3", "--accuracy", "1e-3"], {"samples": 2, "seed": 5, "budget": 3, "accuracy": 1e-3}),
+        # epsilon 0.5 at confidence 0.9 needs ceil(ln 0.1 / ln 0.5) = 4 runs.
+        (SYNTH, ["--epsilon", "0.5", "--confidence", "0.9", "--seed", "2"], {"epsilon": 0.5, "confidence": 0.9, "seed": 2}),
     ],
 )
 def test_certify_equals_the_cli_json(cli, tmp_path, gains, flags, kwargs):
@@ -172,6 +174,8 @@ def test_certify_equals_the_cli_json(cli, tmp_path, gains, flags, kwargs):
     out = tmp_path / "py.json"
     got = fxt.certify(MODEL, gains, out=str(out), **kwargs)
     assert got == want
+    if "epsilon" in kwargs:
+        assert got["guarantee"]["samples"] == 4 and got["guarantee"]["epsilon"] == 0.5
     assert json.loads(out.read_text()) == got
 
 
@@ -191,12 +195,14 @@ def test_certify_errors_have_the_cli_messages(cli, tmp_path):
     for args, kwargs in [
         (["--samples", "0"], {"samples": 0}),
         (["--dt", "-1"], {"dt": -1.0}),
+        (["--confidence", "1.5"], {"confidence": 1.5}),
+        (["--epsilon", "2"], {"epsilon": 2.0}),
     ]:
         msg = cli.error("certify", "--gains", SYNTH, "--out", tmp_path / "x.json", *args)
         with pytest.raises(ValueError) as e:
             fxt.certify(MODEL, SYNTH, **kwargs)
         assert str(e.value) == msg, args
-    for kwargs in [{"shard": "2/2"}, {"shard": (0, 0)}, {"horizon": "forever"}, {"settled_dt": float("nan")}]:
+    for kwargs in [{"samples": 4, "epsilon": 0.5}, {"shard": "2/2"}, {"shard": (0, 0)}, {"horizon": "forever"}, {"settled_dt": float("nan")}]:
         with pytest.raises(ValueError):
             fxt.certify(MODEL, SYNTH, **kwargs)
 
