@@ -23,6 +23,8 @@ use core::cell::RefCell;
 /// `H`, `b` and the `LDLᵀ` factors at one state.
 #[derive(Clone, Debug)]
 struct Evaluation<const N: usize> {
+    /// Whether the fields hold an evaluation (at `q`, `qd`).
+    filled: bool,
     q: [f64; N],
     qd: [f64; N],
     /// `H(q)`.
@@ -38,7 +40,7 @@ struct Evaluation<const N: usize> {
 /// The last evaluation of a model, shared by the [`Shared`] wrappers that hold it.
 #[derive(Debug)]
 pub struct StageCache<const N: usize> {
-    last: RefCell<Option<Evaluation<N>>>,
+    last: RefCell<Evaluation<N>>,
     evaluations: core::cell::Cell<usize>,
 }
 
@@ -52,7 +54,7 @@ impl<const N: usize> StageCache<N> {
     /// An empty cache.
     pub const fn new() -> Self {
         Self {
-            last: RefCell::new(None),
+            last: RefCell::new(Evaluation::EMPTY),
             evaluations: core::cell::Cell::new(0),
         }
     }
@@ -63,24 +65,23 @@ impl<const N: usize> StageCache<N> {
     }
 }
 
-/// `LDLᵀ` of a symmetric `H` (lower triangle read); `Err` at the first pivot that is not
-/// finite and positive.
-fn ldl<const N: usize>(h: &[[f64; N]; N]) -> ([[f64; N]; N], Result<[f64; N], SingularInertia>) {
-    let mut l = [[0.0; N]; N];
-    let mut d = [0.0; N];
+/// `LDLᵀ` of a symmetric `H` (lower triangle read) into `l` (below the diagonal) and `d`;
+/// `Err` at the first pivot that is not finite and positive.
+fn ldl<const N: usize>(
+    h: &[[f64; N]; N],
+    l: &mut [[f64; N]; N],
+    d: &mut [f64; N],
+) -> Result<(), SingularInertia> {
     for j in 0..N {
         let mut dj = h[j][j];
         for k in 0..j {
             dj -= l[j][k] * l[j][k] * d[k];
         }
         if !(dj > 0.0 && dj.is_finite()) {
-            return (
-                l,
-                Err(SingularInertia {
-                    pivot: j,
-                    value: dj,
-                }),
-            );
+            return Err(SingularInertia {
+                pivot: j,
+                value: dj,
+            });
         }
         d[j] = dj;
         for i in j + 1..N {
@@ -91,27 +92,33 @@ fn ldl<const N: usize>(h: &[[f64; N]; N]) -> ([[f64; N]; N], Result<[f64; N], Si
             l[i][j] = v / dj;
         }
     }
-    (l, Ok(d))
+    Ok(())
 }
 
 impl<const N: usize> Evaluation<N> {
-    fn new<M: Dynamics<N>>(model: &M, q: &[f64; N], qd: &[f64; N]) -> Self {
-        let (h, c) = model.mass_and_coriolis(q, qd);
-        let mut bias = model.gravity_torque(q);
+    const EMPTY: Self = Self {
+        filled: false,
+        q: [0.0; N],
+        qd: [0.0; N],
+        h: [[0.0; N]; N],
+        bias: [0.0; N],
+        l: [[0.0; N]; N],
+        d: Ok([0.0; N]),
+    };
+
+    /// Evaluates `model` at `(q, q̇)` in place (no copy of the whole evaluation).
+    fn fill<M: Dynamics<N>>(&mut self, model: &M, q: &[f64; N], qd: &[f64; N]) {
+        let c;
+        (self.h, c) = model.mass_and_coriolis(q, qd);
+        self.bias = model.gravity_torque(q);
         for i in 0..N {
             for j in 0..N {
-                bias[i] += c[i][j] * qd[j];
+                self.bias[i] += c[i][j] * qd[j];
             }
         }
-        let (l, d) = ldl(&h);
-        Self {
-            q: *q,
-            qd: *qd,
-            h,
-            bias,
-            l,
-            d,
-        }
+        let mut d = [0.0; N];
+        self.d = ldl(&self.h, &mut self.l, &mut d).map(|()| d);
+        (self.q, self.qd, self.filled) = (*q, *qd, true);
     }
 
     /// `H a + b`.
@@ -163,12 +170,11 @@ impl<'c, M: Dynamics<N>, const N: usize> Shared<'c, M, N> {
 
     fn with<T>(&self, q: &[f64; N], qd: &[f64; N], f: impl FnOnce(&Evaluation<N>) -> T) -> T {
         let mut last = self.cache.last.borrow_mut();
-        let hit = matches!(&*last, Some(e) if e.q == *q && e.qd == *qd);
-        if !hit {
+        if !(last.filled && last.q == *q && last.qd == *qd) {
             self.cache.evaluations.set(self.cache.evaluations.get() + 1);
-            *last = Some(Evaluation::new(&self.model, q, qd));
+            last.fill(&self.model, q, qd);
         }
-        f(last.as_ref().expect("just filled"))
+        f(&last)
     }
 }
 
@@ -314,12 +320,11 @@ mod tests {
 
     #[test]
     fn a_singular_inertia_names_its_pivot() {
-        let (l, d) = ldl(&[[1.0, 2.0], [2.0, 4.0]]);
-        let _ = l;
-        let e = d.unwrap_err();
+        let (mut l, mut d) = ([[0.0; 2]; 2], [0.0; 2]);
+        let e = ldl(&[[1.0, 2.0], [2.0, 4.0]], &mut l, &mut d).unwrap_err();
         assert_eq!(e.pivot, 1);
         assert!(e.value.abs() < 1e-15);
-        let (_, d) = ldl(&[[f64::NAN, 0.0], [0.0, 1.0]]);
-        assert_eq!(d.unwrap_err().pivot, 0);
+        let e = ldl(&[[f64::NAN, 0.0], [0.0, 1.0]], &mut l, &mut d).unwrap_err();
+        assert_eq!(e.pivot, 0);
     }
 }

@@ -174,8 +174,10 @@ pub struct SimConfig {
     pub bounds: DivergenceBounds,
     /// What a certificate measures (off by default).
     pub probe: Option<ProbeConfig>,
-    /// RK4 step once the probe finds every `|σᵢ|` and `|sᵢ|` in its region (continuous
-    /// RK4 with a probe only; back to `dt` whenever a coordinate leaves it). Decision and
+    /// RK4 step once the probe has found every `|σᵢ|` and `|sᵢ|` in its region for ten
+    /// such steps (continuous RK4 with a probe only; a coordinate that leaves its region
+    /// during coarse steps rolls the run back to where they began, with half the step:
+    /// [`CoarseStride`]). Decision and
     /// reason: the step is set by the stiff reaching transient from far initial states
     /// (at the corners of the paper robot's joint range a step of `5·10⁻⁴` s diverges);
     /// in the regions the loop is slow and `10⁻³` s reproduces the measured times, which
@@ -376,6 +378,59 @@ impl<const N: usize> Signals<N> {
         self.slots[self.next] = (t, r, d);
         self.next ^= 1;
         (r, d)
+    }
+}
+
+/// The settled-phase step of [`SimConfig::settled_dt`], in fine steps `dt`.
+///
+/// Coarse steps start once every coordinate has stayed inside its observer and reaching
+/// regions for [`Self::DWELL`] coarse steps' worth of time: right at the entry the
+/// transient may still be too fast for the coarse step. A rollback (a coordinate left a
+/// region during coarse steps) halves the step for the rest of the run, down to `dt`.
+/// Decision: the step does not grow back after a rollback. On SPART's 7-DOF arm, whose
+/// synthesized gains make `settled_dt = 1e-3` unstable, regrowth re-tried the unstable
+/// step every 0.1 s and each try's transient raised the premise's measured rate (64 runs:
+/// 19 false premise violations instead of 5, and 70 % more time).
+#[derive(Clone, Copy, Debug)]
+struct CoarseStride {
+    /// `settled_dt / dt`.
+    max: usize,
+    /// The coarse step now (1: fine steps).
+    current: usize,
+    /// Fine steps taken inside every region since the last exit or rollback.
+    calm: usize,
+}
+
+impl CoarseStride {
+    /// Time inside the regions before coarse steps start, in units of `settled_dt`.
+    const DWELL: usize = 10;
+
+    fn new(max: usize) -> Self {
+        Self {
+            max,
+            current: max,
+            calm: 0,
+        }
+    }
+
+    fn current(&self) -> usize {
+        self.current
+    }
+
+    /// Whether the next step may be coarse (the caller adds: every coordinate inside).
+    fn coarse(&self) -> bool {
+        self.current > 1 && self.calm >= Self::DWELL * self.max
+    }
+
+    /// Records `n` fine steps taken, ending inside every region or not.
+    fn advanced(&mut self, n: usize, inside: bool) {
+        self.calm = if inside { self.calm + n } else { 0 };
+    }
+
+    /// After a rollback: half the step.
+    fn rolled_back(&mut self) {
+        self.current = (self.current / 2).max(1);
+        self.calm = 0;
     }
 }
 
@@ -709,19 +764,22 @@ where
         let mut steps = 0usize;
         let mut sig = Signals::new();
         let mut k = 0usize; // position on the fine grid t = k·dt
-                            // Coarse stepping is trusted only while every coordinate stays in its regions: the
-                            // state where it began is kept, and if a coordinate leaves a region during coarse
-                            // steps (a real excursion, or the coarse step's own instability on a stiff model)
-                            // the run goes back there and continues with half the coarse step, down to `dt`.
-                            // A run whose coarse steps never leave the regions keeps them; any other run's
-                            // result is that of a finer step from the last checkpoint on.
+        let mut stride = CoarseStride::new(cfg.settled_dt.map_or(1, |h| {
+            ((h / dt).round() as usize).max(1)
+        }));
         let mut checkpoint: Option<Checkpoint<N, C::State>> = None;
-        let mut max_stride = cfg
-            .settled_dt
-            .map_or(1, |h| ((h / dt).round() as usize).max(1));
         while k < fine_steps {
             let t = k as f64 * dt;
-            let coarse = max_stride > 1 && mon.acc.probe_inside();
+            let inside = mon.acc.probe_inside();
+            if !inside {
+                if let Some(c) = checkpoint.take() {
+                    (k, y, mon.acc, mon.next_record) = (c.k, c.y, c.acc, c.next_record);
+                    mon.records.truncate(c.records);
+                    stride.rolled_back();
+                    continue;
+                }
+            }
+            let coarse = inside && stride.coarse();
             if coarse && checkpoint.is_none() {
                 checkpoint = Some(Checkpoint {
                     k,
@@ -730,22 +788,15 @@ where
                     records: mon.records.len(),
                     next_record: mon.next_record,
                 });
-            } else if !coarse {
-                if let Some(c) = checkpoint.take() {
-                    (k, y, mon.acc, mon.next_record) = (c.k, c.y, c.acc, c.next_record);
-                    mon.records.truncate(c.records);
-                    max_stride /= 2;
-                    continue;
-                }
             }
             // Coarse steps are whole multiples of dt, so the grid stays k·dt and stage 4
             // lands on the next grid time exactly (h = t_next − t).
-            let stride = if coarse {
-                max_stride.min(fine_steps - k)
+            let n = if coarse {
+                stride.current().min(fine_steps - k)
             } else {
                 1
             };
-            let t_next = (k + stride) as f64 * dt;
+            let t_next = (k + n) as f64 * dt;
             let h = t_next - t;
             let (k1, st) = self.rhs(&mut sig, t, &y)?;
             mon.sample(t, &y.q, &y.qd, &y.x, &st, h)?;
@@ -769,8 +820,9 @@ where
                 }
                 r => r?,
             }
-            k += stride;
+            k += n;
             steps += 1;
+            stride.advanced(n, mon.acc.probe_inside());
         }
         let (_, st) = self.rhs(&mut sig, t_end, &y)?;
         mon.sample(t_end, &y.q, &y.qd, &y.x, &st, 0.0)?;
