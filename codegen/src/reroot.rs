@@ -9,7 +9,7 @@
 //! ancestor–descendant pair. A serial arm on a spacecraft is a chain whose deepest link is
 //! `n` joints from the base; rooted at its middle link, no body is more than about `n/2`
 //! joints away. [`crate::derive::derive`] derives both forms and keeps the one with fewer
-//! operations (README, "Derivation strategy").
+//! operations (`docs/derivation.md`).
 //!
 //! The transformation is exact and structural (no numbers are rounded): writing a joint
 //! as `F_child = F_parent · T(t, E) · R(a, q)` (origin offset, then the motion), the

@@ -6,8 +6,8 @@
 //! Each must meet "settle within 10 s to |e| ≤ 10⁻³" under the tightest bounds and the
 //! accuracy chain, and a short certificate (3 runs of 12 s) of the result must pass: every
 //! constraint, the premise along the runs, every measured time within its bound, the
-//! steady mean |e| within 10⁻³. (The acceptance runs of 256 samples on the SPART arms are
-//! in docs/paper-reproduction.md; they take minutes each.)
+//! steady mean |e| within 10⁻³. (Certificates of 256 samples on the SPART arms take
+//! minutes each and are not part of the tests.)
 
 use fxt_control::GeneratedModel;
 use fxt_tests::{fixed_planar_4dof, floating_planar_4dof, random_fixed, random_free};

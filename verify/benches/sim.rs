@@ -1,4 +1,4 @@
-//! Simulation speed (README, "Speed"):
+//! Simulation speed (`docs/benchmarks.md`, "Simulation speed"):
 //!
 //! * `case1_30s_rk4_dt1e-4`: the paper's Case 1 — 30 s of simulated time, continuous RK4 at
 //!   `dt = 1e-4` (300 000 steps, 1.2 M closed-loop evaluations), FASMDOB-NFTSMC with

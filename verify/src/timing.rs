@@ -1,7 +1,7 @@
 //! Quick per-call timings of a model's generated functions (`verify bench`).
 //!
-//! These are for the command line; the figures quoted in the README come from the
-//! criterion benchmarks in `verify/benches/`. Each function is called on a fixed set of
+//! These are for the command line; the figures quoted in `docs/benchmarks.md` come
+//! from the criterion benchmarks (`tests/benches/dynamics.rs`, `verify/benches/`). Each function is called on a fixed set of
 //! pseudo-random states so that neither the branch predictor nor the compiler can
 //! specialise on one input; the result is the median over batches.
 

@@ -6,9 +6,9 @@
 //!
 //! It evaluates numerically the algorithm the generator unrolls symbolically
 //! (composite inertias, Schur complement with the momentum map X, the body-level
-//! Christoffel factorisation projected by Z = [−X; I]; see `fxt-codegen`'s `derive.rs`),
-//! so the comparison measures what code generation buys: folded constants, dropped zeros,
-//! no loops or indexing. Its results are checked against the slow reference in the tests.
+//! Christoffel factorisation projected by Z = [−X; I]; see `codegen/src/derive/momentum.rs`
+//! and `codegen/src/derive/recursion.rs`), so the comparison measures what code
+//! generation buys: folded constants, dropped zeros, no loops or indexing. Its results are checked against the slow reference in the tests.
 
 use super::tree::{Motion, Tree};
 use super::ReferenceModel;

@@ -188,7 +188,7 @@ pub const DEFAULT_FIXED_CHI: f64 = 1.0;
 
 /// FTDOB derivative bound `L` (k₁ = 1.5√L, k₂ = 1.1L) when the scenario gives none. The
 /// paper gives no FTDOB gains; `L = 5` exceeds the steady-state `|Ṫᵢ|` of Case 1 (at most
-/// 0.88) by a factor of about six (see `SIMULATION.md`).
+/// 0.88) by a factor of about six (see `docs/paper-reproduction.md`).
 pub const DEFAULT_FTDOB_BOUND: f64 = 5.0;
 
 macro_rules! overrides {

@@ -37,7 +37,7 @@ pub struct MetricWindows {
 impl Default for MetricWindows {
     /// The paper's windows (Section 5.1): errors and estimation errors over 10–30 s,
     /// torques over 5–30 s, convergence at `|e| ≤ 1e-3`; observer convergence at
-    /// `|T − T̂| ≤ 0.05` (the paper states no threshold; see `SIMULATION.md`).
+    /// `|T − T̂| ≤ 0.05` (the paper states no threshold; see `docs/paper-reproduction.md`).
     fn default() -> Self {
         Self {
             error: (10.0, 30.0),

@@ -33,7 +33,7 @@
 //! a trial step whose stages fail (non-finite values) is retried with a smaller step unless
 //! already at `h_min`, so the run always progresses. Measured on Case 1 (continuous, Table 2,
 //! `rtol = 1e-6`, `atol = 1e-9`): 46 198 accepted steps, 2 279 rejected, 0 forced, metrics
-//! equal to RK4 at `dt = 1e-4` to three or four digits (`SIMULATION.md`). The adaptive
+//! equal to RK4 at `dt = 1e-4` to three or four digits (`docs/paper-reproduction.md`). The adaptive
 //! gain `χ̂` of (11) settles near `|σ|/k₁ ≈ 10⁻⁴`, so the discontinuous term is tiny in this
 //! problem; with a large fixed switching gain (Fig. 7 baseline) expect many more rejections.
 //! In sampled mode the held torque makes each sample interval smooth for DOPRI5.
