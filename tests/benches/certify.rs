@@ -101,12 +101,12 @@ fn bench(c: &mut Criterion) {
             (
                 "current",
                 scenario(name, &[]),
-                sweep(32, Horizon::Bound, SweepOptions::default().settled_dt),
+                sweep(8, Horizon::Bound, SweepOptions::default().settled_dt),
             ),
             (
                 "dt5e-4",
                 scenario(name, &["[simulation]", "dt = 5e-4"]),
-                sweep(32, Horizon::Bound, SweepOptions::default().settled_dt),
+                sweep(8, Horizon::Bound, SweepOptions::default().settled_dt),
             ),
         ],
         &root().join("tests/gains/floating_7dof_snapped.toml"),
