@@ -764,9 +764,10 @@ where
         let mut steps = 0usize;
         let mut sig = Signals::new();
         let mut k = 0usize; // position on the fine grid t = k·dt
-        let mut stride = CoarseStride::new(cfg.settled_dt.map_or(1, |h| {
-            ((h / dt).round() as usize).max(1)
-        }));
+        let mut stride = CoarseStride::new(
+            cfg.settled_dt
+                .map_or(1, |h| ((h / dt).round() as usize).max(1)),
+        );
         let mut checkpoint: Option<Checkpoint<N, C::State>> = None;
         while k < fine_steps {
             let t = k as f64 * dt;
