@@ -111,10 +111,8 @@ impl<const N: usize> Evaluation<N> {
         let c;
         (self.h, c) = model.mass_and_coriolis(q, qd);
         self.bias = model.gravity_torque(q);
-        for i in 0..N {
-            for j in 0..N {
-                self.bias[i] += c[i][j] * qd[j];
-            }
+        for (b, c_i) in self.bias.iter_mut().zip(&c) {
+            *b = c_i.iter().zip(qd).fold(*b, |acc, (c, qd)| acc + c * qd);
         }
         let mut d = [0.0; N];
         self.d = ldl(&self.h, &mut self.l, &mut d).map(|()| d);
