@@ -21,6 +21,7 @@ use super::sweep::{run_sample, RunResult, SweepOptions};
 use crate::scenario::Experiment;
 use crate::sim::ProbeConfig;
 use fxt_control::GeneratedModel;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// `integrator_check` in a certificate.
@@ -91,9 +92,14 @@ pub fn recheck<G: GeneratedModel<N>, const N: usize>(
     }
     let mut fine = x.clone();
     fine.config.settled_dt = None;
-    for i in closest_to_limits(runs, judge) {
+    // The re-runs are independent: in parallel, then compared in the order picked.
+    let picked = closest_to_limits(runs, judge);
+    let redone: Vec<RunResult> = picked
+        .par_iter()
+        .map(|&i| run_sample::<G, N>(&fine, &runs[i].sample, probe))
+        .collect();
+    for (i, redo) in picked.into_iter().zip(redone) {
         let coarse = &runs[i];
-        let redo = run_sample::<G, N>(&fine, &coarse.sample, probe);
         let (a, b) = (judge.margins(coarse), judge.margins(&redo));
         for (k, (_, change)) in check.max_change.iter_mut().enumerate() {
             let d = (a[k].1 - b[k].1).abs();
