@@ -188,3 +188,36 @@ fn cli_writes_gains_and_their_certificate() {
     let out = Command::new(bin).args(["synthesize"]).output().unwrap();
     assert!(String::from_utf8_lossy(&out.stderr).contains("settling budget is required"));
 }
+
+/// A torque limit the effort-minimal gains cannot keep: exit 1, nothing written, and the
+/// closest torque limit those gains meet (their measured peaks, all above the limit).
+#[test]
+fn an_unmet_torque_limit_reports_the_peaks() {
+    let dir = tmp("torque");
+    let f = dir.join("g.toml");
+    let out = Command::new(env!("CARGO_BIN_EXE_verify"))
+        .args(["synthesize", "--budget", "3", "--accuracy", "1e-3"])
+        .args(["--torque-limit", "2000", "--samples", "3", "--no-search"])
+        .args(["--set", "duration=4.0", "--set", "simulation.dt=5e-4"])
+        .args(["--json", "--out"])
+        .arg(&f)
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(!f.exists(), "no gain file for a failed requirement");
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["ok"], false);
+    let peaks = v["synthesis"]["closest_torque_limit"]
+        .as_array()
+        .expect("closest torque limit reported");
+    assert_eq!(peaks.len(), 3);
+    assert!(
+        peaks.iter().any(|p| p.as_f64().unwrap() > 2000.0),
+        "{peaks:?}"
+    );
+}

@@ -161,6 +161,10 @@ pub struct Synthesis<const N: usize> {
     /// When it failed: the smallest budget met at the accuracy target with the last
     /// premise (s), if one was found.
     pub closest_budget: Option<f64>,
+    /// When the torque limit stopped it: the last round's measured peak `|τᵢ|` (N·m or N),
+    /// the torque limit those gains meet. The program does not shape the gains for a
+    /// torque limit; it only confirms one.
+    pub closest_torque_limit: Option<Vec<f64>>,
     /// Notes on the template.
     pub notes: Vec<String>,
     /// Wall time (s).
@@ -438,6 +442,7 @@ pub fn synthesize<G: GeneratedModel<N>, const N: usize>(
     let mut rounds = Vec::new();
     let mut a_priori = 0;
     let mut last: Option<(ProofConstants, Vec<CoordinateResult>)> = None;
+    let mut peaks: Option<Vec<f64>> = None;
     for _ in 0..o.rounds.max(1) {
         let Some((k, r)) = solve_with_constants(&t, &premise, x, o) else {
             rounds.push(Round {
@@ -541,6 +546,7 @@ pub fn synthesize<G: GeneratedModel<N>, const N: usize>(
                 .any(|(m, l)| m > l)
             {
                 // More premise rounds do not lower the peak torque: stop and report it.
+                peaks = Some(cert.measured.max_abs_torque.clone());
                 last = Some((k, r));
                 break;
             }
@@ -555,7 +561,9 @@ pub fn synthesize<G: GeneratedModel<N>, const N: usize>(
         None
     };
     let r = last.map(|l| l.1).unwrap_or_default();
-    Ok(done(None, r, rounds, None, closest, notes, started))
+    let mut s = done(None, r, rounds, None, closest, notes, started);
+    s.closest_torque_limit = peaks;
+    Ok(s)
 }
 
 fn done<const N: usize>(
@@ -573,6 +581,7 @@ fn done<const N: usize>(
         rounds,
         certificate,
         closest_budget,
+        closest_torque_limit: None,
         notes,
         seconds: started.elapsed().as_secs_f64(),
     }

@@ -166,12 +166,21 @@ fn render(r: &serde_json::Value) -> String {
             Some(b) => {
                 let _ = writeln!(s, "  FAILED: the budget cannot be met at this accuracy with the last premise; closest budget met: {b:.4} s");
             }
-            None => {
-                let _ = writeln!(
-                    s,
-                    "  FAILED: no round's certificate passed (failures above)"
-                );
-            }
+            None => match syn["closest_torque_limit"].as_array() {
+                Some(peaks) => {
+                    let _ = writeln!(
+                        s,
+                        "  FAILED: the torque limit is not met; closest torque limit met by the last round's gains (their measured peak |tau|): [{}] (the synthesis does not shape gains for a torque limit)",
+                        row(&serde_json::Value::Array(peaks.clone()), 1)
+                    );
+                }
+                None => {
+                    let _ = writeln!(
+                        s,
+                        "  FAILED: no round's certificate passed (failures above)"
+                    );
+                }
+            },
         }
     }
     for w in r["written"].as_array().into_iter().flatten() {
