@@ -397,24 +397,8 @@ struct BoundArgs<'a, 'py> {
 
 impl BoundArgs<'_, '_> {
     fn options(&self) -> PyResult<CheckOptions> {
-        let any = self.gamma0.is_some() || self.rho_v.is_some() || self.eta_s.is_some();
-        let constants = any.then(|| {
-            let d = ProofConstants::default();
-            ProofConstants {
-                gamma0: self.gamma0.unwrap_or(d.gamma0),
-                rho_v: self.rho_v.unwrap_or(d.rho_v),
-                eta_s: self.eta_s.unwrap_or(d.eta_s),
-            }
-        });
-        if let Some(c) = constants
-            .as_ref()
-            .and_then(|k| k.checks().into_iter().find(|c| !c.ok))
-        {
-            return Err(value_error(format!(
-                "{} = {}: {}",
-                c.name, c.value, c.requirement
-            )));
-        }
+        let constants = ProofConstants::overridden(self.gamma0, self.rho_v, self.eta_s)
+            .map_err(|c| value_error(format!("{} = {}: {}", c.name, c.value, c.requirement)))?;
         let list = |v: Option<&Bound<'_, PyAny>>, name: &str| {
             v.map(|v| values::numbers(v, name)).transpose()
         };

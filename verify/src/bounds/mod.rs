@@ -75,6 +75,28 @@ pub struct ConstantCheck {
 }
 
 impl ProofConstants {
+    /// The defaults with the given values in their place (`--gamma0`, `--rho-v`, `--eta-s`),
+    /// or `None` when none is given; `Err` with the first value that fails [`Self::checks`].
+    pub fn overridden(
+        gamma0: Option<f64>,
+        rho_v: Option<f64>,
+        eta_s: Option<f64>,
+    ) -> Result<Option<Self>, ConstantCheck> {
+        if gamma0.is_none() && rho_v.is_none() && eta_s.is_none() {
+            return Ok(None);
+        }
+        let d = Self::default();
+        let k = Self {
+            gamma0: gamma0.unwrap_or(d.gamma0),
+            rho_v: rho_v.unwrap_or(d.rho_v),
+            eta_s: eta_s.unwrap_or(d.eta_s),
+        };
+        match k.checks().into_iter().find(|c| !c.ok) {
+            Some(c) => Err(c),
+            None => Ok(Some(k)),
+        }
+    }
+
     /// `0 < γ₀, ρ_v, η_s < 1`.
     pub fn checks(&self) -> Vec<ConstantCheck> {
         let unit = |v: f64| v > 0.0 && v < 1.0;

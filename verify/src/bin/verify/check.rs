@@ -97,25 +97,15 @@ pub struct BoundArgs {
 impl BoundArgs {
     /// The [`CheckOptions`] these flags describe.
     pub fn options(&self) -> Result<CheckOptions, check::CheckError> {
-        let any = self.gamma0.is_some() || self.rho_v.is_some() || self.eta_s.is_some();
-        let constants = any.then(|| {
-            let d = ProofConstants::default();
-            ProofConstants {
-                gamma0: self.gamma0.unwrap_or(d.gamma0),
-                rho_v: self.rho_v.unwrap_or(d.rho_v),
-                eta_s: self.eta_s.unwrap_or(d.eta_s),
-            }
-        });
-        if let Some(k) = &constants {
-            if let Some(c) = k.checks().into_iter().find(|c| !c.ok) {
-                return Err(check::CheckError::Option(format!(
+        let constants =
+            ProofConstants::overridden(self.gamma0, self.rho_v, self.eta_s).map_err(|c| {
+                check::CheckError::Option(format!(
                     "--{} {}: {}",
                     c.name.replace('_', "-"),
                     c.value,
                     c.requirement
-                )));
-            }
-        }
+                ))
+            })?;
         Ok(CheckOptions {
             constants,
             t_bound: self.t_bound.clone(),
