@@ -415,21 +415,24 @@ fn cli_epsilon_chooses_the_sample_count_and_json_stays_clean() {
 
 /// The settled-phase step is validated, not trusted: a step of 50 ms (500 × dt), far
 /// beyond RK4's stability on this loop, is rolled back to finer steps whenever a
-/// coordinate leaves its regions, so the runs neither stop nor change their measured
-/// times (which fall in the fine-step transient); the integrator check re-runs every
-/// violating run and the runs nearest each limit at dt, so the verdict is the fine step's.
+/// coordinate leaves its regions or a measurement crosses the premise, so the runs neither
+/// stop nor change their measured times (which fall in the fine-step transient). Without
+/// the guard, runs at 50 ms chatter beyond the premise and violate at the coarse step: the
+/// shards, which have no integrator check, show that none does. A run that kept no coarse
+/// step is the fine-step run bit for bit, and so is every run the integrator check re-ran.
 #[test]
 fn a_far_too_coarse_settled_step_is_rolled_back() {
     let (sc, label) = scenario_3s();
     let gains = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("gains/synthesized_3s.toml");
     let o = CheckOptions::default();
-    let with = |settled_dt| SweepOptions {
+    let with = |settled_dt, shard| SweepOptions {
         samples: 4,
         settled_dt,
+        shard,
         ..SweepOptions::default()
     };
-    let fine = certify::certify(&sc, &label, &gains, &with(None), &o).unwrap();
-    let coarse = certify::certify(&sc, &label, &gains, &with(Some(0.05)), &o).unwrap();
+    let fine = certify::certify(&sc, &label, &gains, &with(None, (0, 1)), &o).unwrap();
+    let coarse = certify::certify(&sc, &label, &gains, &with(Some(0.05), (0, 1)), &o).unwrap();
     assert!(fine.ok, "{:?}", fine.failures);
     assert_eq!(
         (coarse.ok, coarse.failed_runs),
@@ -442,18 +445,29 @@ fn a_far_too_coarse_settled_step_is_rolled_back() {
     assert_eq!(coarse.measured.settling, fine.measured.settling);
     let ic = coarse.integrator_check.as_ref().unwrap();
     assert_eq!((ic.dt, ic.settled_dt), (1e-4, Some(0.05)));
-    // At 50 ms the settled runs chatter beyond the premise: those runs violate at the
-    // coarse step and not at dt, so they were re-run and their verdict changed.
-    assert!(!ic.verdict_changed.is_empty(), "{ic:?}");
-    assert!(ic.verdict_changed.iter().all(|k| ic.rechecked.contains(k)));
-    assert!(ic
-        .max_change
-        .iter()
-        .any(|(m, d)| m == "premise" && *d > 0.1));
-    // Rechecked runs are the fine-step runs.
-    for k in &ic.rechecked {
+    assert!(ic.verdict_changed.is_empty(), "{ic:?}");
+    for k in ic.rechecked.iter().chain(&ic.fine_in_sweep) {
         assert_eq!(coarse.runs[*k], fine.runs[*k]);
     }
+    let mut kept_coarse = 0;
+    for shard in [(0, 2), (1, 2)] {
+        let part = certify::certify(&sc, &label, &gains, &with(Some(0.05), shard), &o).unwrap();
+        assert!(part.integrator_check.is_none());
+        assert_eq!(part.failed_runs, 0, "shard {shard:?}: {:?}", part.failures);
+        for r in &part.runs {
+            let k = r.sample.index;
+            match r.coarse_from {
+                None => assert_eq!(*r, fine.runs[k], "run {k} kept no coarse step"),
+                Some(t) => {
+                    assert!(t > 0.0, "run {k}: coarse from {t}");
+                    kept_coarse += 1;
+                }
+            }
+        }
+    }
+    // The guard did not simply send every run back to dt.
+    assert!(kept_coarse > 0);
     // Without a settled step there is nothing to recheck.
-    assert!(fine.integrator_check.unwrap().rechecked.is_empty());
+    let fine_check = fine.integrator_check.unwrap();
+    assert!(fine_check.rechecked.is_empty() && fine_check.fine_in_sweep.is_empty());
 }

@@ -553,11 +553,16 @@ pub fn render(c: &Certificate) -> String {
             .collect();
         let _ = writeln!(
             s,
-            "  integrator: RK4 dt {:e} s{}; runs {:?} re-run at dt throughout, margin change (of the limit): {}{}",
+            "  integrator: RK4 dt {:e} s{}; runs {:?} re-run at dt throughout{}, margin change (of the limit): {}{}",
             ic.dt,
             ic.settled_dt
                 .map_or(String::new(), |h| format!(", {h:e} s once in the regions")),
             ic.rechecked,
+            if ic.fine_in_sweep.is_empty() {
+                String::new()
+            } else {
+                format!(" (runs {:?} kept dt throughout in the sweep)", ic.fine_in_sweep)
+            },
             if changes.is_empty() { "none".into() } else { changes.join(", ") },
             if ic.verdict_changed.is_empty() {
                 String::new()

@@ -180,7 +180,13 @@ fn prepare<G: GeneratedModel<N>, const N: usize>(
     let duration = sweep::horizon(o.horizon, bound, sc.duration);
     x.config.duration = duration;
     x.config.settled_dt = o.settled_dt;
-    let probe = probe_config(&x.requirement, &report.chain, steady_from, duration);
+    let probe = probe_config(
+        &x.requirement,
+        &report.chain,
+        &report.premise.bounds,
+        steady_from,
+        duration,
+    );
     let judge = Judge::new(&report);
     Ok(Prepared {
         x,

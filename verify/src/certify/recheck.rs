@@ -11,7 +11,9 @@
 //! ([`Judge::margins`]); it replaces those runs by their fine-step results and reports how
 //! far the coarse step had moved each margin (`|coarse − fine| / limit`). The verdict and
 //! the guarantee use the replaced runs: every violation, and the runs nearest each limit,
-//! are judged at the fine step.
+//! are judged at the fine step. A picked run that kept no coarse step (it never settled
+//! long enough, or a [`crate::sim::CoarseGuard`] limit sent it back to the fine step for
+//! good) already is its fine-step result and is not re-run.
 //!
 //! Shards do not recheck; [`super::merge`] rechecks the merged runs, so a merged
 //! certificate equals the single-process one.
@@ -33,6 +35,10 @@ pub struct IntegratorCheck {
     pub settled_dt: Option<f64>,
     /// The samples re-run at `dt` throughout (their results replace the sweep's).
     pub rechecked: Vec<usize>,
+    /// The samples picked for the check that the sweep had already run at `dt`
+    /// throughout (no coarse step kept): their results are the fine-step ones.
+    #[serde(default)]
+    pub fine_in_sweep: Vec<usize>,
     /// Per margin ([`MARGINS`]): the largest `|coarse − fine| / limit` over the rechecked
     /// runs (how much of its limit the coarse step moved a measurement).
     pub max_change: Vec<(String, f64)>,
@@ -84,6 +90,7 @@ pub fn recheck<G: GeneratedModel<N>, const N: usize>(
         dt,
         settled_dt: o.settled_dt,
         rechecked: Vec::new(),
+        fine_in_sweep: Vec::new(),
         max_change: MARGINS.iter().map(|m| (m.to_string(), 0.0)).collect(),
         verdict_changed: Vec::new(),
     };
@@ -93,7 +100,10 @@ pub fn recheck<G: GeneratedModel<N>, const N: usize>(
     let mut fine = x.clone();
     fine.config.settled_dt = None;
     // The re-runs are independent: in parallel, then compared in the order picked.
-    let picked = closest_to_limits(runs, judge);
+    let (picked, already_fine): (Vec<usize>, Vec<usize>) = closest_to_limits(runs, judge)
+        .into_iter()
+        .partition(|&i| runs[i].coarse_from.is_some());
+    check.fine_in_sweep = already_fine.iter().map(|&i| runs[i].sample.index).collect();
     let redone: Vec<RunResult> = picked
         .par_iter()
         .map(|&i| run_sample::<G, N>(&fine, &runs[i].sample, probe))

@@ -1,9 +1,9 @@
 //! The sampled perturbations of a certificate and one run of each.
 
-use crate::bounds::Chain;
+use crate::bounds::{Chain, DisturbanceBounds};
 use crate::rng::Rng;
 use crate::scenario::{Experiment, Perturbation, Requirement, RunOptions};
-use crate::sim::{InitialState, ProbeConfig, ProbeResult};
+use crate::sim::{CoarseGuard, InitialState, ProbeConfig, ProbeResult};
 use fxt_control::GeneratedModel;
 use serde::{Deserialize, Serialize};
 
@@ -152,16 +152,34 @@ pub struct RunResult {
     pub max_abs_torque: Option<Vec<f64>>,
     /// Why the run stopped (divergence, NaN, singular inertia).
     pub error: Option<String>,
+    /// Time from which the run kept coarse steps ([`SweepOptions::settled_dt`]); `None`:
+    /// the run took the fine step throughout, so its result is the fine-step result.
+    #[serde(default)]
+    pub coarse_from: Option<f64>,
 }
 
-/// The probe of a certificate: accuracy, the chain's regions and premise windows, and
-/// the steady window `[steady_from, duration)`.
+/// The probe of a certificate: accuracy, the chain's regions and premise windows, the
+/// steady window `[steady_from, duration)`, and as the coarse step's guard the limits the
+/// [`super::Judge`] counts as violations and the probe can watch along the run: the
+/// premise `premise` and `|e| ≤ ε` after the settling bound or the budget.
 pub fn probe_config(
     req: &Requirement,
     chain: &Chain,
+    premise: &DisturbanceBounds,
     steady_from: f64,
     duration: f64,
 ) -> ProbeConfig {
+    let n = chain.coordinates.len();
+    let budget = req.budget.unwrap_or(f64::INFINITY);
+    let coarse_guard = CoarseGuard {
+        t_rate: premise.t_rate_max.clone(),
+        t_jump: (0..n).map(|i| premise.jump(i)).collect(),
+        settle_by: chain
+            .coordinates
+            .iter()
+            .map(|c| c.settling_bound.min(budget))
+            .collect(),
+    };
     ProbeConfig {
         accuracy: req.accuracy.clone(),
         sigma_region: chain
@@ -176,6 +194,7 @@ pub fn probe_config(
             .collect(),
         window_start: chain.coordinates.iter().map(|c| c.window_start).collect(),
         steady_window: (steady_from.min(duration), duration),
+        coarse_guard: Some(coarse_guard),
     }
 }
 
@@ -205,12 +224,14 @@ pub fn run_sample<G: GeneratedModel<N>, const N: usize>(
             probe: run.metrics.probe,
             max_abs_torque: Some(run.metrics.max_abs_torque),
             error: None,
+            coarse_from: run.stats.coarse_from,
         },
         Err(e) => RunResult {
             sample: s.clone(),
             probe: None,
             max_abs_torque: None,
             error: Some(e.to_string()),
+            coarse_from: None,
         },
     }
 }

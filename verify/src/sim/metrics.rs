@@ -72,6 +72,40 @@ pub struct ProbeConfig {
     pub window_start: Vec<f64>,
     /// `[start, end)` of `steady_mean_abs_error` and `steady_max_abs_error`.
     pub steady_window: (f64, f64),
+    /// Limits a coarse step must not be the one to cross (`None`: none).
+    pub coarse_guard: Option<CoarseGuard>,
+}
+
+/// Limits that a coarse step ([`crate::sim::SimConfig::settled_dt`]) must not be the one
+/// to cross. A coarse step after which a measurement crosses one counts as leaving the
+/// regions: the run rolls back to where coarse steps began and goes on with half the
+/// step, down to the fine step. Once a limit is crossed, the run takes fine steps to its
+/// end. So every crossing — a violation the certificate counts — is measured at the fine
+/// step, and the coarse step only ever integrates stretches that stay within them.
+/// Decision and reason: on SPART's 7-DOF arm the chattering of the discretised sliding
+/// mode at a coarse step of `10⁻³` s raised the measured rate of `T` above its bound in
+/// about one run in ten, each of which the integrator check then re-ran at the fine step
+/// over the whole horizon (ten sweep runs' worth of work per false alarm).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CoarseGuard {
+    /// Bound on the rate of `Tᵢ` at the premise time scale (`χᵢ`, Assumption 2).
+    pub t_rate: Vec<f64>,
+    /// Bound on the jump of `Tᵢ` at that scale (`δᵢ`).
+    pub t_jump: Vec<f64>,
+    /// `|eᵢ| ≤ εᵢ` from this time on: the settling bound, or the budget if smaller.
+    pub settle_by: Vec<f64>,
+}
+
+impl CoarseGuard {
+    /// Whether the meters `rate` or the last time `|eᵢ| > εᵢ`, `last_e`, cross a limit
+    /// (a bound of 0 is crossed by any positive measurement, as the judge counts it).
+    fn crossed<const N: usize>(&self, rate: &[RateMeter; N], last_e: &[f64; N]) -> bool {
+        (0..N).any(|i| {
+            rate[i].rate > self.t_rate[i]
+                || rate[i].jump > self.t_jump[i]
+                || last_e[i] > self.settle_by[i]
+        })
+    }
 }
 
 impl ProbeConfig {
@@ -105,6 +139,24 @@ impl ProbeConfig {
             return Err(format!(
                 "probe steady window [{a}, {b}) must have 0 <= start <= end"
             ));
+        }
+        let Some(g) = &self.coarse_guard else {
+            return Ok(());
+        };
+        for (name, v) in [
+            ("t_rate", &g.t_rate),
+            ("t_jump", &g.t_jump),
+            ("settle_by", &g.settle_by),
+        ] {
+            if v.len() != n {
+                return Err(format!(
+                    "coarse guard {name} has {} values for {n} coordinates",
+                    v.len()
+                ));
+            }
+            if let Some(x) = v.iter().find(|x| x.is_nan() || **x < 0.0) {
+                return Err(format!("coarse guard {name} value {x} must be >= 0"));
+            }
         }
         Ok(())
     }
@@ -202,6 +254,7 @@ struct Probe<const N: usize> {
     has_sigma: bool,
     has_s: bool,
     inside: bool,
+    crossed: bool,
     sup_t: [f64; N],
     rate: [RateMeter; N],
     sup_pointwise: [f64; N],
@@ -225,6 +278,7 @@ impl<const N: usize> Probe<N> {
             has_sigma: false,
             has_s: false,
             inside: false,
+            crossed: false,
             sup_t: [0.0; N],
             rate,
             sup_pointwise: [0.0; N],
@@ -289,6 +343,9 @@ impl<const N: usize> Probe<N> {
             }
         }
         self.prev = Some((t, *x.t_true));
+        if let (false, Some(g)) = (self.crossed, &c.coarse_guard) {
+            self.crossed = g.crossed(&self.rate, &self.last_e);
+        }
     }
 
     fn finish(&self) -> ProbeResult {
@@ -442,10 +499,11 @@ impl<const N: usize> MetricsAccumulator<N> {
         self.probe.is_some()
     }
 
-    /// Whether the last probe sample had every `|σᵢ|` and `|sᵢ|` inside its region (the
-    /// transient over; [`crate::sim::SimConfig::settled_dt`]).
-    pub(crate) fn probe_inside(&self) -> bool {
-        self.probe.as_ref().is_some_and(|p| p.inside)
+    /// Whether coarse steps may go on ([`crate::sim::SimConfig::settled_dt`]): the last
+    /// probe sample had every `|σᵢ|` and `|sᵢ|` inside its region (the transient over) and
+    /// no limit of the [`CoarseGuard`] has been crossed.
+    pub(crate) fn probe_coarse_ok(&self) -> bool {
+        self.probe.as_ref().is_some_and(|p| p.inside && !p.crossed)
     }
 
     /// Marks the last probe sample as outside the regions (a coarse step that failed).
@@ -569,6 +627,58 @@ mod tests {
         assert_eq!(m.max_abs_torque, vec![2.0]);
         assert_eq!(m.observer_convergence_time, Some(vec![1.5]));
         assert!((m.mean_abs_estimation_error.unwrap()[0] - 0.125).abs() < 1e-12);
+    }
+
+    /// The guard is crossed by the first sample that takes the rate or the jump of `T`
+    /// above its bound (a bound of 0 by any jump) or `|e| > ε` after `settle_by`, and stays
+    /// crossed; coarse steps are allowed only inside the regions and before that.
+    #[test]
+    fn coarse_guard_is_crossed_by_the_limits_the_judge_counts() {
+        let probe = |t_rate: f64, t_jump: f64, settle_by: f64| ProbeConfig {
+            accuracy: vec![0.1],
+            sigma_region: vec![1.0],
+            s_region: vec![1.0],
+            window_start: vec![0.0],
+            steady_window: (0.0, 1.0),
+            coarse_guard: Some(CoarseGuard {
+                t_rate: vec![t_rate],
+                t_jump: vec![t_jump],
+                settle_by: vec![settle_by],
+            }),
+        };
+        // T rises at 10 per second; e = 0.2 (above ε) at t = 0.5 only.
+        let run = |cfg: ProbeConfig| -> Vec<bool> {
+            let mut acc = MetricsAccumulator::<1>::with_probe(MetricWindows::default(), Some(cfg));
+            (0..=100)
+                .map(|k| {
+                    let t = k as f64 * 0.01;
+                    let e = if k == 50 { 0.2 } else { 0.0 };
+                    let x = ProbeSample {
+                        e: &[e],
+                        tau: &[0.0],
+                        t_true: &[10.0 * t],
+                        est_err: Some(&[0.0]),
+                        s: Some(&[0.0]),
+                    };
+                    acc.push_probe(t, &x, 0.01);
+                    acc.probe_coarse_ok()
+                })
+                .collect()
+        };
+        let first_crossing = |v: Vec<bool>| v.iter().position(|ok| !ok);
+        assert_eq!(first_crossing(run(probe(11.0, 1.0, 1.0))), None);
+        // Rate 10 > 9 once the first window of 10 ms closes.
+        assert_eq!(first_crossing(run(probe(9.0, 1.0, 1.0))), Some(1));
+        // A jump of 0.1 within a window against a bound of 0.
+        assert_eq!(first_crossing(run(probe(11.0, 0.0, 1.0))), Some(1));
+        // |e| > ε at 0.5 s, after settle_by = 0.4 s (and not after 0.5 s).
+        assert_eq!(first_crossing(run(probe(11.0, 1.0, 0.4))), Some(50));
+        assert_eq!(first_crossing(run(probe(11.0, 1.0, 0.5))), None);
+        let crossed = run(probe(11.0, 1.0, 0.4));
+        assert!(crossed[50..].iter().all(|ok| !ok), "stays crossed");
+        let mut bad = probe(1.0, 1.0, 1.0);
+        bad.coarse_guard.as_mut().unwrap().t_jump = vec![f64::NAN];
+        assert!(bad.validate(1).unwrap_err().contains("t_jump"));
     }
 
     #[test]

@@ -61,7 +61,7 @@ pub mod series;
 
 pub use error::{SimError, StateReport};
 pub use metrics::{
-    MetricWindows, Metrics, MetricsAccumulator, ProbeConfig, ProbeResult, RateMeter,
+    CoarseGuard, MetricWindows, Metrics, MetricsAccumulator, ProbeConfig, ProbeResult, RateMeter,
 };
 pub use ode::{Dopri5Options, OdeState};
 pub use series::{Record, TimeSeries};
@@ -176,8 +176,9 @@ pub struct SimConfig {
     pub probe: Option<ProbeConfig>,
     /// RK4 step once the probe has found every `|σᵢ|` and `|sᵢ|` in its region for ten
     /// such steps (continuous RK4 with a probe only; a coordinate that leaves its region
-    /// during coarse steps rolls the run back to where they began, with half the step:
-    /// [`CoarseStride`]). Decision and
+    /// during coarse steps, or a limit of the probe's [`CoarseGuard`] crossed, rolls the run
+    /// back to where they began, to go on at `dt` or with half the step: [`CoarseStride`];
+    /// [`RunStats::coarse_from`] says whether the result kept coarse steps). Decision and
     /// reason: the step is set by the stiff reaching transient from far initial states
     /// (at the corners of the paper robot's joint range a step of `5·10⁻⁴` s diverges);
     /// in the regions the loop is slow and `10⁻³` s reproduces the measured times, which
@@ -293,6 +294,9 @@ pub struct RunStats {
     pub rhs_evaluations: usize,
     /// Controller samples (sampled mode).
     pub control_samples: usize,
+    /// Time from which the result kept coarse steps ([`SimConfig::settled_dt`]; `None`:
+    /// every step of the result is the fine step, as without `settled_dt`).
+    pub coarse_from: Option<f64>,
     /// Wall-clock time of the run.
     #[serde(serialize_with = "ser_secs")]
     pub wall_time: Duration,
@@ -385,12 +389,21 @@ impl<const N: usize> Signals<N> {
 ///
 /// Coarse steps start once every coordinate has stayed inside its observer and reaching
 /// regions for [`Self::DWELL`] coarse steps' worth of time: right at the entry the
-/// transient may still be too fast for the coarse step. A rollback (a coordinate left a
-/// region during coarse steps) halves the step for the rest of the run, down to `dt`.
-/// Decision: the step does not grow back after a rollback. On SPART's 7-DOF arm, whose
-/// synthesized gains make `settled_dt = 1e-3` unstable, regrowth re-tried the unstable
-/// step every 0.1 s and each try's transient raised the premise's measured rate (64 runs:
-/// 19 false premise violations instead of 5, and 70 % more time).
+/// transient may still be too fast for the coarse step. A coordinate that leaves a region
+/// during coarse steps (or a [`CoarseGuard`] limit crossed) rolls the run back to where
+/// they began, and the coarse step is put on trial: the stretch up to the exit is re-run at
+/// `dt`. If the fine steps leave the regions too, the exit was the transient's, not the
+/// coarse step's, and the step stays; if they do not, the step is halved for the rest of
+/// the run, down to `dt`. A stretch longer than [`Self::TRIAL`] coarse steps is not
+/// re-run on trial (that would cost up to a fine run): the step is halved at once.
+///
+/// Decisions and reasons. (1) The trial: on SPART's 7-DOF arm with synthesized gains, the
+/// exits all came 0.1–0.3 s into the run at the same time whatever the step, i.e. from the
+/// transient; halving on every exit left two runs in three at half the step or less and
+/// one in fourteen at `dt` for the whole horizon. (2) The step does not grow back after it
+/// was halved: regrowth re-tried an unstable step every 0.1 s and each try's transient
+/// raised the premise's measured rate (64 runs: 19 false premise violations instead of 5,
+/// and 70 % more time).
 #[derive(Clone, Copy, Debug)]
 struct CoarseStride {
     /// `settled_dt / dt`.
@@ -399,17 +412,22 @@ struct CoarseStride {
     current: usize,
     /// Fine steps taken inside every region since the last exit or rollback.
     calm: usize,
+    /// On trial after a rollback: the fine-grid index of the exit being re-run at `dt`.
+    trial_until: Option<usize>,
 }
 
 impl CoarseStride {
     /// Time inside the regions before coarse steps start, in units of `settled_dt`.
     const DWELL: usize = 10;
+    /// The longest coarse stretch re-run at `dt` on trial, in coarse steps.
+    const TRIAL: usize = 100;
 
     fn new(max: usize) -> Self {
         Self {
             max,
             current: max,
             calm: 0,
+            trial_until: None,
         }
     }
 
@@ -419,18 +437,37 @@ impl CoarseStride {
 
     /// Whether the next step may be coarse (the caller adds: every coordinate inside).
     fn coarse(&self) -> bool {
-        self.current > 1 && self.calm >= Self::DWELL * self.max
+        self.current > 1 && self.trial_until.is_none() && self.calm >= Self::DWELL * self.max
     }
 
-    /// Records `n` fine steps taken, ending inside every region or not.
-    fn advanced(&mut self, n: usize, inside: bool) {
+    /// Records `n` fine steps taken, reaching fine-grid index `k` inside every region (and
+    /// within the guard) or not.
+    fn advanced(&mut self, n: usize, k: usize, inside: bool) {
         self.calm = if inside { self.calm + n } else { 0 };
+        match self.trial_until {
+            // The fine steps left too: the exit was the transient's; the step stays.
+            Some(_) if !inside => self.trial_until = None,
+            // The fine steps passed the exit inside: the coarse step caused it.
+            Some(until) if k >= until => {
+                self.trial_until = None;
+                self.halve();
+            }
+            _ => {}
+        }
     }
 
-    /// After a rollback: half the step.
-    fn rolled_back(&mut self) {
-        self.current = (self.current / 2).max(1);
+    /// After a rollback from fine-grid index `exit` to `from`: the trial, or half the step.
+    fn rolled_back(&mut self, from: usize, exit: usize) {
         self.calm = 0;
+        if exit - from <= Self::TRIAL * self.current {
+            self.trial_until = Some(exit);
+        } else {
+            self.halve();
+        }
+    }
+
+    fn halve(&mut self) {
+        self.current = (self.current / 2).max(1);
     }
 }
 
@@ -759,7 +796,6 @@ where
         let mut mon = Monitor::new(self, cfg);
         let mut y = initial_sim_state(self.controller, init, &(self.reference)(0.0));
         let fine_steps = (cfg.duration / dt).round().max(1.0) as usize;
-        let t_end = fine_steps as f64 * dt;
         let mut evals = 0usize;
         let mut steps = 0usize;
         let mut sig = Signals::new();
@@ -769,18 +805,27 @@ where
                 .map_or(1, |h| ((h / dt).round() as usize).max(1)),
         );
         let mut checkpoint: Option<Checkpoint<N, C::State>> = None;
-        while k < fine_steps {
+        loop {
             let t = k as f64 * dt;
-            let inside = mon.acc.probe_inside();
-            if !inside {
+            if k >= fine_steps {
+                // The end state, sampled here so that a limit it crosses still rolls the
+                // coarse steps back.
+                let (_, st) = self.rhs(&mut sig, t, &y)?;
+                mon.sample(t, &y.q, &y.qd, &y.x, &st, 0.0)?;
+            }
+            let coarse_ok = mon.acc.probe_coarse_ok();
+            if !coarse_ok {
                 if let Some(c) = checkpoint.take() {
+                    stride.rolled_back(c.k, k);
                     (k, y, mon.acc, mon.next_record) = (c.k, c.y, c.acc, c.next_record);
                     mon.records.truncate(c.records);
-                    stride.rolled_back();
                     continue;
                 }
             }
-            let coarse = inside && stride.coarse();
+            if k >= fine_steps {
+                break;
+            }
+            let coarse = coarse_ok && stride.coarse();
             if coarse && checkpoint.is_none() {
                 checkpoint = Some(Checkpoint {
                     k,
@@ -791,12 +836,11 @@ where
                 });
             }
             // Coarse steps are whole multiples of dt, so the grid stays k·dt and stage 4
-            // lands on the next grid time exactly (h = t_next − t).
-            let n = if coarse {
-                stride.current().min(fine_steps - k)
-            } else {
-                1
-            };
+            // lands on the next grid time exactly (h = t_next − t). They go on to the first
+            // coarse grid time at or after the horizon (less than `settled_dt` past it): a
+            // shorter last step changes the discretised sliding mode's chattering, which
+            // shows as a jump of `T` at the end of every run ([`CoarseStride`]).
+            let n = if coarse { stride.current() } else { 1 };
             let t_next = (k + n) as f64 * dt;
             let h = t_next - t;
             let (k1, st) = self.rhs(&mut sig, t, &y)?;
@@ -823,14 +867,13 @@ where
             }
             k += n;
             steps += 1;
-            stride.advanced(n, mon.acc.probe_inside());
+            stride.advanced(n, k, mon.acc.probe_coarse_ok());
         }
-        let (_, st) = self.rhs(&mut sig, t_end, &y)?;
-        mon.sample(t_end, &y.q, &y.qd, &y.x, &st, 0.0)?;
         Ok(mon.finish(
             RunStats {
                 steps,
                 rhs_evaluations: evals + steps + 1,
+                coarse_from: checkpoint.map(|c| c.k as f64 * dt),
                 ..RunStats::default()
             },
             &y,
@@ -1057,5 +1100,62 @@ fn initial_sim_state<const N: usize, C: Controller<N>>(
         q: init.q,
         qd: init.qd,
         x: ctrl.initial_state(&m0, r0),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::CoarseStride;
+
+    /// Steps `s` on the fine grid from `k` to `to`, inside the regions or not.
+    fn fine(s: &mut CoarseStride, k: &mut usize, to: usize, inside: bool) {
+        while *k < to {
+            *k += 1;
+            s.advanced(1, *k, inside);
+        }
+    }
+
+    /// Coarse steps wait for the dwell, and an exit that the fine re-run repeats (the
+    /// transient's) keeps the step.
+    #[test]
+    fn an_exit_the_fine_steps_repeat_keeps_the_step() {
+        let mut s = CoarseStride::new(10);
+        let mut k = 0;
+        fine(&mut s, &mut k, 99, true);
+        assert!(!s.coarse(), "dwell of 10 coarse steps = 100 fine steps");
+        fine(&mut s, &mut k, 100, true);
+        assert!(s.coarse());
+        // Coarse from 100, exit seen at 140: back to 100 on trial, no coarse step meanwhile.
+        s.rolled_back(100, 140);
+        assert!(!s.coarse());
+        k = 100;
+        fine(&mut s, &mut k, 130, true);
+        fine(&mut s, &mut k, 131, false); // the fine steps leave too
+        assert_eq!(s.current(), 10);
+        fine(&mut s, &mut k, 231, true);
+        assert!(s.coarse());
+    }
+
+    /// An exit that the fine re-run does not repeat halves the step, down to dt; a long
+    /// coarse stretch is halved at once without a trial.
+    #[test]
+    fn an_exit_the_fine_steps_do_not_repeat_halves_the_step() {
+        let mut s = CoarseStride::new(10);
+        let mut k = 100;
+        s.calm = 100;
+        s.rolled_back(100, 140);
+        fine(&mut s, &mut k, 140, true);
+        assert_eq!(s.current(), 5);
+        assert!(!s.coarse(), "a new dwell after the trial");
+        s.rolled_back(200, 200 + 5 * CoarseStride::TRIAL + 1);
+        assert_eq!(s.current(), 2);
+        for _ in 0..3 {
+            s.rolled_back(0, 1);
+            let mut k = 0;
+            fine(&mut s, &mut k, 1, true);
+        }
+        assert_eq!(s.current(), 1);
+        s.calm = 1000;
+        assert!(!s.coarse(), "stride 1 never steps coarse");
     }
 }
