@@ -780,7 +780,7 @@ pub fn emit_module(model: &Model, derived: &Derived, opts: &EmitOptions) -> Resu
             st.mass_matrix, st.coriolis_matrix, st.mass_and_coriolis, st.inverse_dynamics, st.forward_dynamics
         ),
         String::new(),
-        "`Model` reads its link parameters from a [`Params`] value; `Specialized` has the URDF's values folded in.".into(),
+        "`Model` reads its link parameters from a `Params` value; `Specialized` has the URDF's values folded in.".into(),
     ])
     .collect::<Vec<String>>()
     .join("\n");

@@ -7,7 +7,7 @@
 - Strategy for H: fully expanded trigonometric (Fourier) form.
 - Operations (specialised): H 22, C 62, H+C 78, inverse dynamics 104, forward dynamics 161.
 
-`Model` reads its link parameters from a [`Params`] value; `Specialized` has the URDF's values folded in.*/
+`Model` reads its link parameters from a `Params` value; `Specialized` has the URDF's values folded in.*/
 #[allow(
     clippy::all,
     clippy::pedantic,

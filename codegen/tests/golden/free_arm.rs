@@ -8,7 +8,7 @@
 - Derivation rooted at body `upper`, the tree's centre: the zero-momentum reduced model does not depend on the root, and this one needs fewer operations than the base.
 - Operations (specialised): H 293, C 1126, H+C 1184, inverse dynamics 775, forward dynamics 781.
 
-`Model` reads its link parameters from a [`Params`] value; `Specialized` has the URDF's values folded in.*/
+`Model` reads its link parameters from a `Params` value; `Specialized` has the URDF's values folded in.*/
 #[allow(
     clippy::all,
     clippy::pedantic,

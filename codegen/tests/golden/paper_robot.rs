@@ -7,7 +7,7 @@
 - Strategy for H: fully expanded trigonometric (Fourier) form.
 - Operations (specialised): H 21, C 43, H+C 60, inverse dynamics 98, forward dynamics 110.
 
-`Model` reads its link parameters from a [`Params`] value; `Specialized` has the URDF's values folded in.*/
+`Model` reads its link parameters from a `Params` value; `Specialized` has the URDF's values folded in.*/
 #[allow(
     clippy::all,
     clippy::pedantic,

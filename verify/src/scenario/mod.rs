@@ -57,12 +57,12 @@
 //! still names it. The `[gains.*]` tables then override single fields of that file, with
 //! the gain file's keys ([`crate::gains_file::FIELDS`]), one table of keys for both.
 //! Gains not given are Table 2 (observer, surface, reaching law) or the documented
-//! defaults of the baselines ([`FtcGains::default_choice`],
-//! [`FxtntsmcGains::paper_like`], [`DEFAULT_FTDOB_BOUND`]).
+//! defaults of the baselines ([`fxt_control::ftc::FtcGains::default_choice`],
+//! [`fxt_control::fxtntsmc::FxtntsmcGains::paper_like`], [`DEFAULT_FTDOB_BOUND`]).
 //!
 //! Without a scenario file every model has a documented default scenario
-//! ([`Scenario::default_for`]): the paper's Case 1 for `paper_robot`, the per-coordinate
-//! signals of [`signals`] otherwise.
+//! (`Scenario::default()` for the model, signals resolved by [`signals::resolve`]): the
+//! paper's Case 1 for `paper_robot`, the per-coordinate signals of [`signals`] otherwise.
 
 mod errors;
 mod gains;

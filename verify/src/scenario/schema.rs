@@ -343,7 +343,7 @@ pub struct InitialSpec {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum SignalKind {
-    /// The model's documented default ([`super::defaults`]): the paper's (44)/(45) for
+    /// The model's documented default ([`super::signals`]): the paper's (44)/(45) for
     /// `paper_robot`, per-coordinate harmonics sized from the model otherwise.
     #[default]
     Model,
@@ -572,7 +572,7 @@ impl Default for SimulationSpec {
     }
 }
 
-/// `[metrics]` (defaults: [`MetricWindows::default`]).
+/// `[metrics]` (defaults: [`crate::sim::MetricWindows::default`]).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MetricsSpec {

@@ -177,7 +177,7 @@ pub struct SimConfig {
     /// RK4 step once the probe has found every `|σᵢ|` and `|sᵢ|` in its region for ten
     /// such steps (continuous RK4 with a probe only; a coordinate that leaves its region
     /// during coarse steps, or a limit of the probe's [`CoarseGuard`] crossed, rolls the run
-    /// back to where they began, to go on at `dt` or with half the step: [`CoarseStride`];
+    /// back to where they began, to go on at `dt` or with half the step: `CoarseStride`;
     /// [`RunStats::coarse_from`] says whether the result kept coarse steps). Decision and
     /// reason: the step is set by the stiff reaching transient from far initial states
     /// (at the corners of the paper robot's joint range a step of `5·10⁻⁴` s diverges);

@@ -18,6 +18,10 @@
 //! check or synthesis; the output says why), 2 for an error (bad input, unreadable file,
 //! bad flag), as with `diff` and `grep`.
 
+// The flags' doc comments are clap's help text, written for the terminal: their `[constants]`
+// (a gain file's TOML tables) and `<limit effort>` are not rustdoc links or HTML.
+#![allow(rustdoc::broken_intra_doc_links, rustdoc::invalid_html_tags)]
+
 mod certify;
 mod check;
 mod main_job;
