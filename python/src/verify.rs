@@ -370,15 +370,17 @@ impl ScenarioArgs<'_, '_> {
             }
         }
         match source(self.scenario, "scenario")? {
-            Some(Source::File(p)) => check_lib::scenario_for(model, Some(&p), &sets),
+            Some(Source::File(p)) => check_lib::scenario_for(Some(model), Some(&p), &sets),
             Some(Source::Text(text)) => {
+                check_lib::model_agrees(&text, SCENARIO_DICT, model)
+                    .map_err(|e| library_error(&e))?;
                 let mut all = vec![format!("model={}", toml::Value::String(model.into()))];
                 all.extend(sets);
                 Scenario::from_toml_with(&text, SCENARIO_DICT, &all)
                     .map(|sc| (sc, SCENARIO_DICT.to_string()))
                     .map_err(Into::into)
             }
-            None => check_lib::scenario_for(model, None, &sets),
+            None => check_lib::scenario_for(Some(model), None, &sets),
         }
         .map_err(|e| library_error(&e))
     }

@@ -145,6 +145,18 @@ def test_check_errors_have_the_cli_messages(cli):
         assert str(e.value) == msg, args
 
 
+def test_a_model_that_contradicts_the_scenario_raises(cli, tmp_path):
+    other = tmp_path / "other.toml"
+    other.write_text('model = "some_other_arm"\n')
+    msg = cli.error("check", "--model", MODEL, "--gains", TABLE2, "--scenario", str(other))
+    assert "contradicts" in msg
+    with pytest.raises(ValueError) as e:
+        fxt.check(MODEL, TABLE2, scenario=str(other))
+    assert str(e.value) == msg
+    with pytest.raises(ValueError, match='contradicts .* model = "some_other_arm"'):
+        fxt.check(MODEL, TABLE2, scenario={"model": "some_other_arm"})
+
+
 def test_check_options_are_validated():
     with pytest.raises(ValueError, match="gamma0 = 1.5"):
         fxt.check(MODEL, TABLE2, gamma0=1.5)

@@ -492,26 +492,57 @@ pub fn model_names() -> String {
         .join(", ")
 }
 
-/// The scenario a command runs on: `file` (with `--set` overrides `sets`) or the model's
-/// default; `model` must agree with the file's. Returns it with its label.
+/// The model a command runs on when neither a flag nor a scenario file names one.
+pub const DEFAULT_MODEL: &str = "paper_robot";
+
+/// The scenario a command runs on: `file` (with `--set` overrides `sets`) or the default
+/// scenario of `model` (else of [`DEFAULT_MODEL`]). Returns it with its label. A `model`
+/// that contradicts the file's own `model` is an error, never a silent replacement.
 pub fn scenario_for(
-    model: &str,
+    model: Option<&str>,
     file: Option<&Path>,
     sets: &[String],
 ) -> Result<(Scenario, String), CheckError> {
-    let mut all = vec![format!("model={}", toml::Value::String(model.to_string()))];
-    all.extend(sets.iter().cloned());
+    let model_set = |m: &str| format!("model={}", toml::Value::String(m.to_string()));
     match file {
         Some(p) => {
-            let sc = Scenario::load_with(p, &all)?;
-            Ok((sc, p.display().to_string()))
+            let label = p.display().to_string();
+            let mut all = Vec::new();
+            if let Some(m) = model {
+                // An unreadable file is reported by the load below.
+                if let Ok(text) = std::fs::read_to_string(p) {
+                    model_agrees(&text, &label, m)?;
+                }
+                all.push(model_set(m));
+            }
+            all.extend(sets.iter().cloned());
+            Ok((Scenario::load_with(p, &all)?, label))
         }
         None => {
+            let model = model.unwrap_or(DEFAULT_MODEL);
             let label = format!("(default scenario of {model})");
+            let mut all = vec![model_set(model)];
+            all.extend(sets.iter().cloned());
             let mut sc = Scenario::from_toml_with("", &label, &all)?;
             sc.name.get_or_insert_with(|| format!("{model}_default"));
             Ok((sc, label))
         }
+    }
+}
+
+/// `Err` when scenario text `text` (from `label`) has a `model` other than `model`. Text
+/// that does not parse passes: loading it reports why.
+pub fn model_agrees(text: &str, label: &str, model: &str) -> Result<(), CheckError> {
+    let table = text.parse::<toml::Table>().ok();
+    match table
+        .as_ref()
+        .and_then(|t| t.get("model"))
+        .and_then(|v| v.as_str())
+    {
+        Some(named) if named != model => Err(CheckError::Option(format!(
+            "--model {model} contradicts {label}, which has model = \"{named}\"; give one of them"
+        ))),
+        _ => Ok(()),
     }
 }
 

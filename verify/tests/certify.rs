@@ -21,14 +21,14 @@ fn quick_scenario() -> (Scenario, String) {
         "requirement.accuracy=1e-3",
     ]
     .map(String::from);
-    check::scenario_for("paper_robot", None, &sets).unwrap()
+    check::scenario_for(Some("paper_robot"), None, &sets).unwrap()
 }
 
 /// The main job's requirement on the default scenario (RK4 at its dt = 1e-4: the
 /// synthesized gains' corner runs need it), for certificates with the bound's horizon.
 fn scenario_3s() -> (Scenario, String) {
     let sets = ["requirement.budget=3.0", "requirement.accuracy=1e-3"].map(String::from);
-    check::scenario_for("paper_robot", None, &sets).unwrap()
+    check::scenario_for(Some("paper_robot"), None, &sets).unwrap()
 }
 
 /// 4 runs of the scenario's 4 s (not the bound's horizon: Table 2's bound is 38 s).

@@ -24,7 +24,7 @@ fn options() -> CheckOptions {
 
 fn check_table2(sets: &[&str], o: &CheckOptions) -> CheckReport {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    let (sc, label) = check::scenario_for("paper_robot", None, &sets).unwrap();
+    let (sc, label) = check::scenario_for(Some("paper_robot"), None, &sets).unwrap();
     check::check_file(&sc, &label, &table2_path(), o).unwrap()
 }
 
@@ -335,4 +335,61 @@ fn cli_negative_flag_values_get_range_errors() {
         assert!(!out.status.success(), "{args:?} succeeded");
         assert!(err.contains(want), "{args:?}: {err}");
     }
+}
+
+/// `--model` never silently replaces the model a scenario file names: a contradiction is
+/// an error (exit 2) naming both; without `--model` the file's model is used, and a file
+/// that names none takes the flag's.
+#[test]
+fn cli_model_flag_must_agree_with_the_scenario_file() {
+    let dir = std::env::temp_dir().join(format!("fxt-model-agree-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let gains = table2_path();
+    let g = gains.to_str().unwrap();
+    let other = dir.join("other.toml");
+    std::fs::write(&other, "model = \"some_other_arm\"\n").unwrap();
+    let out = run(&[
+        "check",
+        "--model",
+        "paper_robot",
+        "--scenario",
+        other.to_str().unwrap(),
+        "--gains",
+        g,
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("--model paper_robot contradicts")
+            && err.contains("model = \"some_other_arm\""),
+        "{err}"
+    );
+    // Without the flag, the file's model is the one looked up.
+    let out = run(&["check", "--scenario", other.to_str().unwrap(), "--gains", g]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("model = \"some_other_arm\": unknown model"),
+        "{err}"
+    );
+    for (text, flag) in [
+        ("model = \"paper_robot\"\n", None),
+        ("duration = 5.0\n", Some("paper_robot")),
+    ] {
+        let f = dir.join("same.toml");
+        std::fs::write(&f, text).unwrap();
+        let mut args = vec![
+            "check",
+            "--scenario",
+            f.to_str().unwrap(),
+            "--gains",
+            g,
+            "--json",
+        ];
+        args.extend(flag.iter().flat_map(|m| ["--model", *m]));
+        let out = run(&args);
+        let json: serde_json::Value = serde_json::from_slice(&out.stdout)
+            .unwrap_or_else(|e| panic!("{text}: {e}: {}", String::from_utf8_lossy(&out.stderr)));
+        assert_eq!(json["model"], "paper_robot", "{text}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -18,7 +18,7 @@ fn scenario(budget: f64) -> (Scenario, String) {
         "duration=4.0".into(),
         "simulation.dt=5e-4".into(),
     ];
-    check::scenario_for("paper_robot", None, &sets).unwrap()
+    check::scenario_for(Some("paper_robot"), None, &sets).unwrap()
 }
 
 fn tmp(name: &str) -> PathBuf {

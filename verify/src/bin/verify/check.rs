@@ -8,9 +8,10 @@ use std::path::PathBuf;
 /// `certify` and `synthesize`).
 #[derive(clap::Args, Clone, Debug, Default)]
 pub struct ScenarioArgs {
-    /// Model name (see `verify models`).
-    #[arg(long, default_value = "paper_robot")]
-    pub model: String,
+    /// Model name (see `verify models`; default: the scenario file's `model`, else
+    /// paper_robot).
+    #[arg(long)]
+    pub model: Option<String>,
     /// Scenario file (TOML, as for `verify simulate`); default: the model's default scenario.
     #[arg(long)]
     pub scenario: Option<PathBuf>,
@@ -65,7 +66,7 @@ impl ScenarioArgs {
                 sets.push(format!("requirement.torque_limit={}", toml_list(&v)));
             }
         }
-        check::scenario_for(&self.model, self.scenario.as_deref(), &sets)
+        check::scenario_for(self.model.as_deref(), self.scenario.as_deref(), &sets)
     }
 }
 

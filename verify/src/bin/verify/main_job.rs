@@ -52,7 +52,7 @@ pub fn main_job() -> Result<(), Box<dyn std::error::Error>> {
         format!("requirement.budget={BUDGET}"),
         format!("requirement.accuracy={ACCURACY}"),
     ];
-    let (sc, label) = check::scenario_for("paper_robot", None, &sets)?;
+    let (sc, label) = check::scenario_for(Some("paper_robot"), None, &sets)?;
     let sweep = SweepOptions {
         samples: SAMPLES,
         ..SweepOptions::default()
