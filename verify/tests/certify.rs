@@ -471,3 +471,28 @@ fn a_far_too_coarse_settled_step_is_rolled_back() {
     let fine_check = fine.integrator_check.unwrap();
     assert!(fine_check.rechecked.is_empty() && fine_check.fine_in_sweep.is_empty());
 }
+
+/// Results go to regular files by rename, and into anything else by writing: a rename
+/// onto `/dev/null` (run as root) would replace the null device with a file of JSON,
+/// which every later reader of `/dev/null` receives.
+#[cfg(unix)]
+#[test]
+fn writing_results_to_dev_null_keeps_the_device() {
+    use std::os::unix::fs::FileTypeExt;
+    let value = serde_json::json!({ "ok": true });
+    let file = tmp("write-atomic").join("certificate.json");
+    std::fs::write(&file, "old").unwrap();
+    certify::write_atomic(&file, &value).unwrap();
+    let back: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    assert_eq!(back, value);
+    let _ = std::fs::remove_file(&file);
+    let null = std::path::Path::new("/dev/null");
+    let is_device = || std::fs::metadata(null).is_ok_and(|m| m.file_type().is_char_device());
+    if !is_device() {
+        eprintln!("skipped: /dev/null is not a character device on this machine");
+        return;
+    }
+    certify::write_atomic(null, &value).unwrap();
+    assert!(is_device(), "/dev/null was replaced");
+}

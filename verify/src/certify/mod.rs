@@ -322,7 +322,22 @@ pub fn write_atomic(path: &Path, value: &impl Serialize) -> Result<(), CertifyEr
         std::process::id()
     ));
     std::fs::write(&tmp, text + "\n").map_err(io)?;
-    std::fs::rename(&tmp, path).map_err(io)
+    replace_with(&tmp, path).map_err(io)
+}
+
+/// Moves the finished file `tmp` to `dest`: by rename (atomic) onto a regular file or a
+/// new path; into anything else (`/dev/null`, a FIFO) by writing its contents, because a
+/// rename would replace that node with a regular file (as root, `--out /dev/null` turned
+/// the null device into a file of JSON that later readers of `/dev/null` received).
+pub fn replace_with(tmp: &Path, dest: &Path) -> std::io::Result<()> {
+    match std::fs::metadata(dest) {
+        Ok(m) if !m.is_file() => {
+            let written = std::fs::read(tmp).and_then(|bytes| std::fs::write(dest, bytes));
+            let _ = std::fs::remove_file(tmp);
+            written
+        }
+        _ => std::fs::rename(tmp, dest),
+    }
 }
 
 /// Recombines shard certificates (same model, gains, scenario and sweep apart from the

@@ -697,7 +697,7 @@ pub fn synthesize_and_write<G: GeneratedModel<N>, const N: usize>(
                 source,
             };
             if s.certificate.is_some() {
-                std::fs::rename(&work, out).map_err(io)?;
+                certify::replace_with(&work, out).map_err(io)?;
             } else {
                 let last = s.rounds.last().map(|r| r.source.as_str()).unwrap_or("");
                 let premise = f.premise.clone().unwrap_or(DisturbanceBounds {
