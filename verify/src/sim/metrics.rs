@@ -111,54 +111,39 @@ impl CoarseGuard {
 impl ProbeConfig {
     /// `Err` naming the first invalid setting for a model with `n` coordinates.
     pub fn validate(&self, n: usize) -> Result<(), String> {
-        for (name, v) in [
-            ("accuracy", &self.accuracy),
-            ("sigma_region", &self.sigma_region),
-            ("s_region", &self.s_region),
-            ("window_start", &self.window_start),
-        ] {
-            if v.len() != n {
-                return Err(format!(
-                    "probe {name} has {} values for {n} coordinates",
-                    v.len()
-                ));
-            }
-            let positive = name != "window_start";
-            if let Some(x) = v
-                .iter()
-                .find(|x| x.is_nan() || **x < 0.0 || (positive && **x == 0.0))
-            {
-                return Err(format!(
-                    "probe {name} value {x} must be {}",
-                    if positive { "> 0" } else { ">= 0" }
-                ));
-            }
-        }
+        per_coordinate("probe accuracy", &self.accuracy, n, true)?;
+        per_coordinate("probe sigma_region", &self.sigma_region, n, true)?;
+        per_coordinate("probe s_region", &self.s_region, n, true)?;
+        per_coordinate("probe window_start", &self.window_start, n, false)?;
         let (a, b) = self.steady_window;
         if !(a >= 0.0 && a <= b) {
             return Err(format!(
                 "probe steady window [{a}, {b}) must have 0 <= start <= end"
             ));
         }
-        let Some(g) = &self.coarse_guard else {
-            return Ok(());
-        };
-        for (name, v) in [
-            ("t_rate", &g.t_rate),
-            ("t_jump", &g.t_jump),
-            ("settle_by", &g.settle_by),
-        ] {
-            if v.len() != n {
-                return Err(format!(
-                    "coarse guard {name} has {} values for {n} coordinates",
-                    v.len()
-                ));
-            }
-            if let Some(x) = v.iter().find(|x| x.is_nan() || **x < 0.0) {
-                return Err(format!("coarse guard {name} value {x} must be >= 0"));
-            }
+        if let Some(g) = &self.coarse_guard {
+            per_coordinate("coarse guard t_rate", &g.t_rate, n, false)?;
+            per_coordinate("coarse guard t_jump", &g.t_jump, n, false)?;
+            per_coordinate("coarse guard settle_by", &g.settle_by, n, false)?;
         }
         Ok(())
+    }
+}
+
+/// `Err` naming `name` unless `v` has `n` values, each `> 0` (`positive`) or `>= 0`.
+fn per_coordinate(name: &str, v: &[f64], n: usize, positive: bool) -> Result<(), String> {
+    if v.len() != n {
+        return Err(format!("{name} has {} values for {n} coordinates", v.len()));
+    }
+    match v
+        .iter()
+        .find(|x| x.is_nan() || **x < 0.0 || (positive && **x == 0.0))
+    {
+        Some(x) => Err(format!(
+            "{name} value {x} must be {}",
+            if positive { "> 0" } else { ">= 0" }
+        )),
+        None => Ok(()),
     }
 }
 
