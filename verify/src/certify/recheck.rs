@@ -3,7 +3,9 @@
 //!
 //! The sweep integrates with RK4 at the scenario's `dt` during transients and at the
 //! coarser [`SweepOptions::settled_dt`] once every coordinate is in its regions (rolled
-//! back to a finer step whenever a coordinate leaves them; [`crate::sim::SimConfig`]).
+//! back whenever a coordinate leaves them or a measurement crosses a limit of the
+//! [`crate::sim::CoarseGuard`]; [`crate::sim::SimConfig`]), so the coarse step does not
+//! cross the premise or the accuracy target itself.
 //! The coarse step changes what is measured in the settled part — the premise (rate and
 //! jump of `T` at the 10 ms scale) and the steady error, through the chattering of the
 //! discretised sliding mode — so the certificate re-runs at `dt` throughout every run
