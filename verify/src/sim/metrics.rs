@@ -78,9 +78,10 @@ pub struct ProbeConfig {
 
 /// Limits that a coarse step ([`crate::sim::SimConfig::settled_dt`]) must not be the one
 /// to cross. A coarse step after which a measurement crosses one counts as leaving the
-/// regions: the run rolls back to where coarse steps began and goes on with half the
-/// step, down to the fine step. Once a limit is crossed, the run takes fine steps to its
-/// end. So every crossing — a violation the certificate counts — is measured at the fine
+/// regions: the run rolls back to where coarse steps began, re-runs that stretch at the
+/// fine step and halves the coarse step if the fine steps do not cross too (the trial of
+/// `CoarseStride` in `sim/mod.rs`). Once a limit is crossed at the fine step, the run
+/// takes fine steps to its end. So every crossing — a violation the certificate counts — is measured at the fine
 /// step, and the coarse step only ever integrates stretches that stay within them.
 /// Decision and reason: on SPART's 7-DOF arm the chattering of the discretised sliding
 /// mode at a coarse step of `10⁻³` s raised the measured rate of `T` above its bound in
