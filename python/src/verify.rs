@@ -612,6 +612,7 @@ pub fn synthesize<'py>(
             template.as_ref().map(|t| t.path.as_path()),
             &o,
             out.as_deref(),
+            &certify_lib::Silent,
         )
         .map_err(|e| library_error(&e))
     })?;
@@ -751,7 +752,7 @@ pub fn certify<'py>(
     .scenario(model, &extra)?;
     let g = gains_path(gains, model, "gains")?;
     let c = detached(py, || {
-        let c = certify_lib::certify(&sc, &label, &g.path, &sweep, &co)
+        let c = certify_lib::certify(&sc, &label, &g.path, &sweep, &co, &certify_lib::Silent)
             .map_err(|e| library_error(&e))?;
         if let Some(out) = &out {
             certify_lib::write_atomic(out, &c).map_err(|e| library_error(&e))?;

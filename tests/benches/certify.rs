@@ -68,8 +68,15 @@ fn bench_sweep<G: fxt_control::GeneratedModel<N>, const N: usize>(
         g.throughput(Throughput::Elements(runs));
         g.bench_function(*name, |b| {
             b.iter(|| {
-                let c = certify_model::<G, N>(sc, group, gains, o, &CheckOptions::default())
-                    .expect("certificate");
+                let c = certify_model::<G, N>(
+                    sc,
+                    group,
+                    gains,
+                    o,
+                    &CheckOptions::default(),
+                    &fxt_verify::certify::Silent,
+                )
+                .expect("certificate");
                 assert_eq!(c.runs.len() as u64, runs);
                 c
             })

@@ -6,7 +6,7 @@
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use fxt_control::Dynamics;
-use fxt_verify::reference::{Attitude, BaseKind, ReferenceModel};
+use fxt_reference::{Attitude, BaseKind, ReferenceModel};
 use fxt_verify::timing::sample_states;
 use std::path::PathBuf;
 
@@ -77,7 +77,7 @@ fn benches(c: &mut Criterion) {
 }
 
 fn bench_free_floating(c: &mut Criterion) {
-    use fxt_verify::reference::FastFreeFloating;
+    use fxt_reference::FastFreeFloating;
     let r = ReferenceModel::from_urdf_file(
         PathBuf::from(env!("CARGO_MANIFEST_DIR"))
             .join("models/spart/floating_7dof_manipulator.urdf"),

@@ -3,7 +3,7 @@
 #![allow(clippy::needless_range_loop)] // index loops mirror the matrix formulas
 
 use fxt_control::Dynamics;
-use fxt_verify::reference::{Attitude, BaseKind, ReferenceModel};
+use fxt_reference::{Attitude, BaseKind, ReferenceModel};
 use nalgebra::DMatrix;
 use std::path::PathBuf;
 
@@ -189,7 +189,7 @@ pub fn full_vs_reduced<M: Dynamics<N>, const N: usize>(
         let t = step as f64 * dt;
         let tau: [f64; N] = std::array::from_fn(|i| tau(t, i));
         let tau_full = full.lift_force(&tau);
-        let (qn, vn) = fxt_verify::reference::rk4_step(
+        let (qn, vn) = fxt_reference::rk4_step(
             |q, v| full.forward_dynamics(q, v, tau_full.as_slice()),
             qf.as_slice(),
             vf.as_slice(),

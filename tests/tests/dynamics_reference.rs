@@ -1,5 +1,5 @@
 //! The generated dynamics agree with the independent numeric reference
-//! (`fxt_verify::reference`: its own URDF reading, kinematics, Schur reduction and
+//! (`fxt_reference`: its own URDF reading, kinematics, Schur reduction and
 //! dual-number Christoffel symbols) to 1e-9 relative, for both the parametrised `Model`
 //! (default parameters) and the `Specialized` variant.
 #![allow(clippy::needless_range_loop)] // index loops mirror the matrix formulas
@@ -206,7 +206,7 @@ fn parametric_model_follows_changed_parameters() {
         &text[..idx],
         &text[idx + "<origin xyz=\"0.5 0 0\"".len()..]
     );
-    let r = fxt_verify::reference::ReferenceModel::from_urdf_str(&text, FF_ACTUATED).unwrap();
+    let r = fxt_reference::ReferenceModel::from_urdf_str(&text, FF_ACTUATED).unwrap();
     check_against_reference::<_, { m::DOF }>(
         "paper_robot/changed params",
         &m::Model::new(p),

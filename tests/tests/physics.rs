@@ -63,7 +63,7 @@ fn energy_is_conserved_in_free_motion() {
 fn momentum_and_agreement<M: Dynamics<N>, const N: usize>(
     m: &M,
     urdf: std::path::PathBuf,
-    base: fxt_verify::reference::BaseKind,
+    base: fxt_reference::BaseKind,
 ) -> (f64, f64, f64) {
     let r = reference(urdf, base);
     let q0: [f64; N] = std::array::from_fn(|i| 0.2 * (i as f64) - 0.3);

@@ -35,7 +35,7 @@ fn floating_7dof_with_angle_tolerance_matches_exact_angles() {
     let text = std::fs::read_to_string(spart("floating_7dof_manipulator.urdf")).unwrap();
     let exact = exact_quarter_turns(&text);
     assert_ne!(exact, text);
-    let r = fxt_verify::reference::ReferenceModel::from_urdf_str(&exact, FF_FREE).unwrap();
+    let r = fxt_reference::ReferenceModel::from_urdf_str(&exact, FF_FREE).unwrap();
     check_against_reference::<_, { m::DOF }>("floating_7dof_snapped", &m::Specialized, &r, 20, TOL);
     // As written, the file's model differs from the exact-angle one by more than TOL.
     let literal = reference(spart("floating_7dof_manipulator.urdf"), FF_FREE);

@@ -36,7 +36,14 @@ fn meets_the_requirement<G: GeneratedModel<N>, const N: usize>() {
         G::NAME,
         std::process::id()
     ));
-    let s = synth::synthesize::<G, N>(&x, &default_gains::<N>(), &o, &work).unwrap();
+    let s = synth::synthesize::<G, N>(
+        &x,
+        &default_gains::<N>(),
+        &o,
+        &work,
+        &fxt_verify::certify::Silent,
+    )
+    .unwrap();
     let _ = std::fs::remove_file(&work);
     let rounds: Vec<_> = s
         .rounds

@@ -1,22 +1,24 @@
 //! # fxt-verify
 //!
-//! Everything that checks FXT's numbers: an independent numeric
-//! [`reference`](mod@reference) for the generated dynamics, [`timing`] helpers, closed-loop
-//! simulation ([`sim`]) of [`scenario`]s with figures ([`plot`]) and the paper's cases ([`reproduce`]), gain files
-//! ([`gains_file`]), the paper's conditions and fixed-time bounds ([`check`], [`bounds`],
-//! [`premise`]), gain synthesis ([`synth`]) and certificates ([`certify`]). The `verify`
-//! binary is the front end; `docs/architecture.md` shows how the pieces connect.
+//! The `verify` command line and the text it prints. The computing stages are their own
+//! crates, re-exported here under the module names the binary and the tests use:
+//!
+//! | module | crate | stage |
+//! |---|---|---|
+//! | [`scenario`], [`sim`], [`gains_file`], [`model`], [`request`], [`source`], [`rng`] | `fxt-sim` | what to run, and running it |
+//! | [`bounds`], [`check`], [`premise`] | `fxt-proof` | the paper's conditions, bounds and premise |
+//! | [`certify`] | `fxt-certify` | the sweep, the guarantee, the certificate |
+//! | [`synth`] | `fxt-synth` | gains for a requirement (Clarabel) |
+//! | [`reproduce`], [`plot`] | `fxt-paper` | the paper's cases and the figures |
+//!
+//! Here: [`render`] (text reports and the progress bar) and [`timing`] (`verify bench`).
+//! `docs/architecture.md` shows how the crates connect.
 
-pub mod bounds;
-pub mod certify;
-pub mod check;
-pub mod gains_file;
-pub mod plot;
-pub mod premise;
-pub mod reference;
-pub mod reproduce;
-pub mod rng;
-pub mod scenario;
-pub mod sim;
-pub mod synth;
+pub use fxt_certify as certify;
+pub use fxt_paper::{plot, reproduce};
+pub use fxt_proof::{bounds, check, premise};
+pub use fxt_sim::{assumptions, gains_file, model, request, rng, scenario, sim, source};
+pub use fxt_synth as synth;
+
+pub mod render;
 pub mod timing;

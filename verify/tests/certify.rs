@@ -108,7 +108,15 @@ fn samples_are_deterministic_and_cover_the_classes() {
 fn table2_certificate_fails_and_shards_merge() {
     let (sc, label) = quick_scenario();
     let o = CheckOptions::default();
-    let whole = certify::certify(&sc, &label, &table2(), &quick(), &o).unwrap();
+    let whole = certify::certify(
+        &sc,
+        &label,
+        &table2(),
+        &quick(),
+        &o,
+        &fxt_verify::certify::Silent,
+    )
+    .unwrap();
     assert!(
         !whole.ok,
         "Table 2 violates B1 < 2(g2−1)/π and misses 1e-3 within 3 s"
@@ -146,7 +154,15 @@ fn table2_certificate_fails_and_shards_merge() {
             shard: (i, 2),
             ..quick()
         };
-        let c = certify::certify(&sc, &label, &table2(), &sweep, &o).unwrap();
+        let c = certify::certify(
+            &sc,
+            &label,
+            &table2(),
+            &sweep,
+            &o,
+            &fxt_verify::certify::Silent,
+        )
+        .unwrap();
         assert_eq!(c.runs.len(), 2);
         let f = dir.join(format!("shard{i}.json"));
         certify::write_atomic(&f, &c).unwrap();
@@ -185,7 +201,15 @@ fn a_premise_below_the_runs_fails_as_the_premise_not_as_a_bound() {
         ..CheckOptions::default()
     };
     let gains = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("gains/synthesized_3s.toml");
-    let c = certify::certify(&sc, &label, &gains, &quick(), &tiny).unwrap();
+    let c = certify::certify(
+        &sc,
+        &label,
+        &gains,
+        &quick(),
+        &tiny,
+        &fxt_verify::certify::Silent,
+    )
+    .unwrap();
     assert!(!c.assumptions_hold && !c.assumptions.hold);
     // The options are recorded, so shards merge into the same verdict (a merge with the
     // gain file's premise would pass the premise).
@@ -197,7 +221,15 @@ fn a_premise_below_the_runs_fails_as_the_premise_not_as_a_bound() {
                 shard: (i, 2),
                 ..quick()
             };
-            let s = certify::certify(&sc, &label, &gains, &sweep, &tiny).unwrap();
+            let s = certify::certify(
+                &sc,
+                &label,
+                &gains,
+                &sweep,
+                &tiny,
+                &fxt_verify::certify::Silent,
+            )
+            .unwrap();
             let f = dir.join(format!("shard{i}.json"));
             certify::write_atomic(&f, &s).unwrap();
             f
@@ -216,7 +248,15 @@ fn a_premise_below_the_runs_fails_as_the_premise_not_as_a_bound() {
         c.failures
     );
     // Table 2's window starts after the 4 s runs end: that is a failure of its own.
-    let c = certify::certify(&sc, &label, &table2(), &quick(), &tiny).unwrap();
+    let c = certify::certify(
+        &sc,
+        &label,
+        &table2(),
+        &quick(),
+        &tiny,
+        &fxt_verify::certify::Silent,
+    )
+    .unwrap();
     assert!(
         c.failures.iter().any(|f| f.contains("end before")),
         "{:?}",
@@ -238,7 +278,15 @@ fn gains_under_gained_for_the_disturbance_fail_their_premise() {
         samples: 4,
         ..SweepOptions::default()
     };
-    let c = certify::certify(&sc, &label, &gains, &sweep, &CheckOptions::default()).unwrap();
+    let c = certify::certify(
+        &sc,
+        &label,
+        &gains,
+        &sweep,
+        &CheckOptions::default(),
+        &fxt_verify::certify::Silent,
+    )
+    .unwrap();
     assert!(!c.ok && !c.assumptions_hold);
     assert!(
         c.assumptions.worst_ratio > 1.0,
@@ -255,7 +303,15 @@ fn gains_under_gained_for_the_disturbance_fail_their_premise() {
     );
     // The same gains under the disturbance they were synthesised for: the premise holds.
     let (sc, label) = scenario_3s();
-    let c = certify::certify(&sc, &label, &gains, &sweep, &CheckOptions::default()).unwrap();
+    let c = certify::certify(
+        &sc,
+        &label,
+        &gains,
+        &sweep,
+        &CheckOptions::default(),
+        &fxt_verify::certify::Silent,
+    )
+    .unwrap();
     assert!(c.assumptions_hold, "{:?}", c.failures);
     assert!(c.assumptions.worst_ratio < 1.0);
 }
@@ -271,7 +327,15 @@ fn guarantee_counts_violating_runs_with_the_clopper_pearson_bound() {
         confidence: 0.9,
         ..SweepOptions::default()
     };
-    let c = certify::certify(&sc, &label, &gains, &sweep, &o).unwrap();
+    let c = certify::certify(
+        &sc,
+        &label,
+        &gains,
+        &sweep,
+        &o,
+        &fxt_verify::certify::Silent,
+    )
+    .unwrap();
     assert!(c.ok, "{:?}", c.failures);
     let g = &c.guarantee;
     assert_eq!((g.samples, g.violations, g.confidence), (6, 0, 0.9));
@@ -280,7 +344,15 @@ fn guarantee_counts_violating_runs_with_the_clopper_pearson_bound() {
     // steady mean |e| exceeds 1e-3 (its bounds, about 38 s, are beyond the runs). The
     // violating samples are exactly those, and the bound is the one for k of n.
     let (quick_sc, quick_label) = quick_scenario();
-    let c = certify::certify(&quick_sc, &quick_label, &table2(), &quick(), &o).unwrap();
+    let c = certify::certify(
+        &quick_sc,
+        &quick_label,
+        &table2(),
+        &quick(),
+        &o,
+        &fxt_verify::certify::Silent,
+    )
+    .unwrap();
     let expected: Vec<usize> = c
         .runs
         .iter()
@@ -314,6 +386,7 @@ fn guarantee_counts_violating_runs_with_the_clopper_pearson_bound() {
             ..SweepOptions::default()
         },
         &o,
+        &fxt_verify::certify::Silent,
     )
     .unwrap_err()
     .to_string();
@@ -328,26 +401,55 @@ fn bad_options_are_errors() {
         shard: (2, 2),
         ..quick()
     };
-    let e = certify::certify(&sc, &label, &table2(), &bad_shard, &o)
-        .unwrap_err()
-        .to_string();
+    let e = certify::certify(
+        &sc,
+        &label,
+        &table2(),
+        &bad_shard,
+        &o,
+        &fxt_verify::certify::Silent,
+    )
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("shard"), "{e}");
     let none = SweepOptions {
         samples: 0,
         ..quick()
     };
-    assert!(certify::certify(&sc, &label, &table2(), &none, &o).is_err());
+    assert!(certify::certify(
+        &sc,
+        &label,
+        &table2(),
+        &none,
+        &o,
+        &fxt_verify::certify::Silent
+    )
+    .is_err());
     let mut other = sc.clone();
     other.controller.law = fxt_verify::scenario::LawKind::Ftc;
-    let e = certify::certify(&other, &label, &table2(), &quick(), &o)
-        .unwrap_err()
-        .to_string();
+    let e = certify::certify(
+        &other,
+        &label,
+        &table2(),
+        &quick(),
+        &o,
+        &fxt_verify::certify::Silent,
+    )
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("FASMDOB-NFTSMC"), "{e}");
     let mut nope = sc.clone();
     nope.model = "nope".into();
-    let e = certify::certify(&nope, &label, &table2(), &quick(), &o)
-        .unwrap_err()
-        .to_string();
+    let e = certify::certify(
+        &nope,
+        &label,
+        &table2(),
+        &quick(),
+        &o,
+        &fxt_verify::certify::Silent,
+    )
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("unknown model"), "{e}");
 }
 
@@ -431,8 +533,24 @@ fn a_far_too_coarse_settled_step_is_rolled_back() {
         shard,
         ..SweepOptions::default()
     };
-    let fine = certify::certify(&sc, &label, &gains, &with(None, (0, 1)), &o).unwrap();
-    let coarse = certify::certify(&sc, &label, &gains, &with(Some(0.05), (0, 1)), &o).unwrap();
+    let fine = certify::certify(
+        &sc,
+        &label,
+        &gains,
+        &with(None, (0, 1)),
+        &o,
+        &fxt_verify::certify::Silent,
+    )
+    .unwrap();
+    let coarse = certify::certify(
+        &sc,
+        &label,
+        &gains,
+        &with(Some(0.05), (0, 1)),
+        &o,
+        &fxt_verify::certify::Silent,
+    )
+    .unwrap();
     assert!(fine.ok, "{:?}", fine.failures);
     assert_eq!(
         (coarse.ok, coarse.failed_runs),
@@ -451,7 +569,15 @@ fn a_far_too_coarse_settled_step_is_rolled_back() {
     }
     let mut kept_coarse = 0;
     for shard in [(0, 2), (1, 2)] {
-        let part = certify::certify(&sc, &label, &gains, &with(Some(0.05), shard), &o).unwrap();
+        let part = certify::certify(
+            &sc,
+            &label,
+            &gains,
+            &with(Some(0.05), shard),
+            &o,
+            &fxt_verify::certify::Silent,
+        )
+        .unwrap();
         assert!(part.integrator_check.is_none());
         assert_eq!(part.failed_runs, 0, "shard {shard:?}: {:?}", part.failures);
         for r in &part.runs {

@@ -43,7 +43,8 @@ fn synthesized_gains_meet_the_requirement_under_verify_check() {
     let x = Experiment::<3>::new::<Model>(&sc, &label).unwrap();
     let t = fxt_verify::scenario::default_gains::<3>();
     let work = tmp("check").join("g.toml");
-    let s = synth::synthesize::<Model, 3>(&x, &t, &quick(), &work).unwrap();
+    let s = synth::synthesize::<Model, 3>(&x, &t, &quick(), &work, &fxt_verify::certify::Silent)
+        .unwrap();
     let f = s.file.expect("3 s and 1e-3 are feasible");
     for c in &s.coordinates {
         assert!(
@@ -90,7 +91,14 @@ fn an_impossible_budget_reports_the_closest_one() {
         gain_box: [1e-3, 1e3],
         ..quick()
     };
-    let s = synth::synthesize::<Model, 3>(&x, &t, &o, &tmp("closest").join("g.toml")).unwrap();
+    let s = synth::synthesize::<Model, 3>(
+        &x,
+        &t,
+        &o,
+        &tmp("closest").join("g.toml"),
+        &fxt_verify::certify::Silent,
+    )
+    .unwrap();
     assert!(s.file.is_none());
     let closest = s
         .closest_budget
@@ -99,7 +107,14 @@ fn an_impossible_budget_reports_the_closest_one() {
     // ... and that budget is met.
     let (sc, label) = scenario(closest);
     let x = Experiment::<3>::new::<Model>(&sc, &label).unwrap();
-    let s = synth::synthesize::<Model, 3>(&x, &t, &o, &tmp("closest2").join("g.toml")).unwrap();
+    let s = synth::synthesize::<Model, 3>(
+        &x,
+        &t,
+        &o,
+        &tmp("closest2").join("g.toml"),
+        &fxt_verify::certify::Silent,
+    )
+    .unwrap();
     assert!(s.file.is_some());
 }
 
@@ -109,10 +124,24 @@ fn a_heavy_weight_lowers_its_gain() {
     let x = Experiment::<3>::new::<Model>(&sc, &label).unwrap();
     let t = fxt_verify::scenario::default_gains::<3>();
     let ks = GAINS.iter().position(|g| g.1 == "K_s").unwrap();
-    let plain = synth::synthesize::<Model, 3>(&x, &t, &quick(), &tmp("w1").join("g.toml")).unwrap();
+    let plain = synth::synthesize::<Model, 3>(
+        &x,
+        &t,
+        &quick(),
+        &tmp("w1").join("g.toml"),
+        &fxt_verify::certify::Silent,
+    )
+    .unwrap();
     let mut o = quick();
     o.weights[ks] = 20.0;
-    let heavy = synth::synthesize::<Model, 3>(&x, &t, &o, &tmp("w2").join("g.toml")).unwrap();
+    let heavy = synth::synthesize::<Model, 3>(
+        &x,
+        &t,
+        &o,
+        &tmp("w2").join("g.toml"),
+        &fxt_verify::certify::Silent,
+    )
+    .unwrap();
     let k = |s: &synth::Synthesis<3>| s.coordinates[0].solved.gains[ks];
     assert!(k(&heavy) < k(&plain), "{} vs {}", k(&heavy), k(&plain));
 }

@@ -138,12 +138,19 @@ pub fn certify_command(a: &CertifyArgs) -> Result<bool, Box<dyn std::error::Erro
     let co = a.bounds.options()?;
     let (sc, label) = a.scenario_args().scenario()?;
     let gains = a.gains.clone().unwrap_or_else(table2_gains);
-    let c = certify::certify(&sc, &label, &gains, &o, &co)?;
+    let c = certify::certify(
+        &sc,
+        &label,
+        &gains,
+        &o,
+        &co,
+        &fxt_verify::render::ProgressBar::default(),
+    )?;
     certify::write_atomic(&a.out, &c)?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&c)?);
     } else {
-        print!("{}", certify::render(&c));
+        print!("{}", fxt_verify::render::certificate(&c));
         println!("  certificate written to {}", a.out.display());
     }
     Ok(c.ok)
@@ -170,7 +177,7 @@ pub fn merge_command(a: &MergeArgs) -> Result<bool, Box<dyn std::error::Error>> 
     if a.json {
         println!("{}", serde_json::to_string_pretty(&c)?);
     } else {
-        print!("{}", certify::render(&c));
+        print!("{}", fxt_verify::render::certificate(&c));
         println!("  merged certificate written to {}", a.out.display());
     }
     Ok(c.ok)

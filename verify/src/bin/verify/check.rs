@@ -139,7 +139,7 @@ pub fn check_command(a: &CheckArgs) -> Result<(), Box<dyn std::error::Error>> {
     if a.json {
         println!("{}", serde_json::to_string_pretty(&r)?);
     } else {
-        print!("{}", check::render_text(&r));
+        print!("{}", fxt_verify::render::check_report(&r));
     }
     if r.ok {
         Ok(())

@@ -63,9 +63,16 @@ pub fn main_job() -> Result<(), Box<dyn std::error::Error>> {
         "== verify certify --gains {} --budget {BUDGET} --accuracy {ACCURACY} --samples {SAMPLES}",
         table2.display()
     );
-    let c_table2 = certify::certify(&sc, &label, &table2, &sweep, &CheckOptions::default())?;
+    let c_table2 = certify::certify(
+        &sc,
+        &label,
+        &table2,
+        &sweep,
+        &CheckOptions::default(),
+        &fxt_verify::render::ProgressBar::default(),
+    )?;
     certify::write_atomic(Path::new("out/certificate_table2.json"), &c_table2)?;
-    print!("{}", certify::render(&c_table2));
+    print!("{}", fxt_verify::render::certificate(&c_table2));
     println!("  certificate written to out/certificate_table2.json\n");
 
     let out = PathBuf::from("out/synthesized_3s.toml");
@@ -77,7 +84,14 @@ pub fn main_job() -> Result<(), Box<dyn std::error::Error>> {
         samples: SAMPLES,
         ..SynthOptions::default()
     };
-    let r = synth::synthesize_file(&sc, &label, None, &o, Some(&out))?;
+    let r = synth::synthesize_file(
+        &sc,
+        &label,
+        None,
+        &o,
+        Some(&out),
+        &fxt_verify::render::ProgressBar::default(),
+    )?;
     let seconds = r["synthesis"]["seconds"].as_f64().unwrap_or(f64::NAN);
     if r["ok"] != true {
         println!(
@@ -91,7 +105,7 @@ pub fn main_job() -> Result<(), Box<dyn std::error::Error>> {
     let c_synth: Certificate = serde_json::from_str(&std::fs::read_to_string(
         out.with_extension("certificate.json"),
     )?)?;
-    print!("{}", certify::render(&c_synth));
+    print!("{}", fxt_verify::render::certificate(&c_synth));
     println!(
         "  gains written to {} ({seconds:.1} s), certificate to {}\n",
         out.display(),

@@ -82,7 +82,14 @@ pub fn synthesize_command(a: &SynthArgs) -> Result<(), Box<dyn std::error::Error
         seed: a.seed,
         ..SynthOptions::default()
     };
-    let r = synth::synthesize_file(&sc, &label, a.template.as_deref(), &o, a.out.as_deref())?;
+    let r = synth::synthesize_file(
+        &sc,
+        &label,
+        a.template.as_deref(),
+        &o,
+        a.out.as_deref(),
+        &fxt_verify::render::ProgressBar::default(),
+    )?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&r)?);
     } else {

@@ -1,0 +1,406 @@
+//! `verify certify`: a gain set checked against every condition and its requirement
+//! ([`fxt_proof::check`]), then confirmed by a sweep of closed-loop runs of the scenario
+//! under sampled perturbations ([`sweep`]), ending in a certificate (JSON, written
+//! atomically; [`certificate`]).
+//!
+//! A certificate is a scenario plus sampled perturbations, run through the same code as
+//! `verify simulate` ([`fxt_sim::scenario::Experiment`]): initial states from the
+//! requirement's initial set, the disturbance's amplitude and frequency factors and the
+//! nominal factor from their ranges. Each run's probe measures the times the bounds are
+//! about — the last entry of `|σ|` into the observer region, of `|s|` into the reaching
+//! region, the last time `|e| > ε` — and the premise along the run (`sup|T|`, and
+//! `sup|Ṫ|` on the window `t ≥ T_v + T_m`). The certificate passes when every constraint
+//! and the requirement hold, no run stopped, the premise held on every run
+//! (`assumptions_hold`), every measured time is within its bound, the steady mean `|e|` is
+//! within the accuracy, and the torque within its limit.
+//!
+//! Sample `k` comes from its own generator seeded by `(seed, k)`, so a sweep splits into
+//! shards (`--shard i/N`, samples `k ≡ i mod N`) that [`merge`] recombines into the same
+//! certificate as one run.
+
+pub mod certificate;
+pub mod guarantee;
+pub mod recheck;
+pub mod sweep;
+
+pub use certificate::{assemble, Certificate, Identity, Judge};
+pub use guarantee::{clopper_pearson_upper, samples_for, Guarantee};
+pub use recheck::IntegratorCheck;
+pub use sweep::{
+    horizon, probe_config, run_sample, sample, Horizon, RunResult, Sample, SweepOptions,
+    CONFIDENCE, SETTLED_DT,
+};
+
+use fxt_control::GeneratedModel;
+use fxt_proof::check::{self, CheckError, CheckOptions};
+use fxt_sim::gains_file;
+use fxt_sim::scenario::{absolute, Experiment, LawKind, ObserverKind, Scenario};
+use rayon::prelude::*;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+/// Why certification could not run (a failing certificate is not an error).
+#[derive(Debug, thiserror::Error)]
+pub enum CertifyError {
+    /// The check could not run.
+    #[error(transparent)]
+    Check(#[from] CheckError),
+    /// A bad option.
+    #[error("{0}")]
+    Option(String),
+    /// A file could not be read or written.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A shard file is not a certificate of the same sweep.
+    #[error("{path}: not a certificate shard of this sweep: {message}")]
+    Shard {
+        /// The file.
+        path: String,
+        /// Why.
+        message: String,
+    },
+}
+
+impl From<fxt_sim::scenario::ScenarioError> for CertifyError {
+    fn from(e: fxt_sim::scenario::ScenarioError) -> Self {
+        Self::Check(e.into())
+    }
+}
+
+/// SHA-256 (hex) of a file's bytes.
+pub fn sha256_file(path: &Path) -> Result<String, CertifyError> {
+    use sha2::{Digest, Sha256};
+    let bytes = std::fs::read(path).map_err(|source| CertifyError::Io {
+        path: path.display().to_string(),
+        source,
+    })?;
+    Ok(Sha256::digest(&bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect())
+}
+
+fn validate(o: &SweepOptions) -> Result<(), CertifyError> {
+    if o.samples == 0 {
+        return Err(CertifyError::Option("--samples must be at least 1".into()));
+    }
+    if o.shard.1 == 0 || o.shard.0 >= o.shard.1 {
+        return Err(CertifyError::Option(format!(
+            "--shard {}/{}: need 0 <= i < N",
+            o.shard.0, o.shard.1
+        )));
+    }
+    guarantee::validate(o.confidence, o.epsilon).map_err(CertifyError::Option)?;
+    if let Some(e) = o.epsilon {
+        if o.samples < samples_for(e, o.confidence) {
+            return Err(CertifyError::Option(format!(
+                "{} samples cannot certify epsilon {e} at confidence {}: zero violations need {}",
+                o.samples,
+                o.confidence,
+                samples_for(e, o.confidence)
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// The scenario of a certificate for gain file `gains`: the gain file is the scenario's
+/// `gains.file`, and the controller the paper's FASMDOB-NFTSMC that the bounds are about.
+fn certificate_scenario(
+    sc: &Scenario,
+    label: &str,
+    gains: &Path,
+) -> Result<Scenario, CertifyError> {
+    let bad = |field: &str, value: String, message: &str| {
+        CertifyError::from(fxt_sim::scenario::ScenarioError::Invalid {
+            file: label.into(),
+            field: field.into(),
+            value,
+            message: message.into(),
+        })
+    };
+    let c = &sc.controller;
+    if c.law != LawKind::Nftsmc || c.observer != ObserverKind::Fasmdob {
+        return Err(bad(
+            "controller",
+            format!("{:?} + {:?}", c.law, c.observer),
+            "certificates are about the paper's FASMDOB-NFTSMC (law = \"nftsmc\", observer = \"fasmdob\")",
+        ));
+    }
+    let g = &sc.gains;
+    if !(g.observer.is_empty() && g.surface.is_empty() && g.reaching.is_empty()) {
+        return Err(bad(
+            "gains",
+            "[gains.*] overrides".into(),
+            "a certificate is about one gain file: put every gain in it",
+        ));
+    }
+    let mut sc = sc.clone();
+    sc.gains.file = Some(absolute(gains));
+    Ok(sc)
+}
+
+/// A sweep set up: the experiment with the run length and settled step, the check report,
+/// the probe and the judge.
+struct Prepared<const N: usize> {
+    x: Experiment<N>,
+    report: check::CheckReport,
+    probe: fxt_sim::sim::ProbeConfig,
+    judge: Judge,
+    duration: f64,
+}
+
+/// Checks the gain file of certificate scenario `sc` (`gains.file` set) and sets the sweep
+/// up: runs last [`sweep::horizon`], the steady window starts at the budget or the
+/// settling bound, whichever is first.
+fn prepare<G: GeneratedModel<N>, const N: usize>(
+    sc: &Scenario,
+    label: &str,
+    gains: &Path,
+    o: &SweepOptions,
+    co: &CheckOptions,
+) -> Result<Prepared<N>, CertifyError> {
+    let f = gains_file::load_file::<N>(gains, G::NAME).map_err(CheckError::from)?;
+    let mut sc = sc.clone();
+    check::merge_requirement(&mut sc, &f);
+    let mut x = Experiment::<N>::new::<G>(&sc, label)?;
+    let report = check::check_experiment::<G, N>(&x, &gains.display().to_string(), &f, co)?;
+    let bound = report
+        .chain
+        .settling_bounds()
+        .into_iter()
+        .fold(0.0, f64::max);
+    let steady_from = x.requirement.budget.unwrap_or(bound).min(bound);
+    let duration = sweep::horizon(o.horizon, bound, sc.duration);
+    x.config.duration = duration;
+    x.config.settled_dt = o.settled_dt;
+    let probe = probe_config(
+        &x.requirement,
+        &report.chain,
+        &report.premise.bounds,
+        steady_from,
+        duration,
+    );
+    let judge = Judge::new(&report);
+    Ok(Prepared {
+        x,
+        report,
+        probe,
+        judge,
+        duration,
+    })
+}
+
+/// Checks `gains` on scenario `sc` (`label`) for model `G` and runs this shard's samples
+/// (in parallel; a progress bar on a terminal); a whole sweep (not a shard) ends with the
+/// integrator check ([`recheck`]).
+pub fn certify_model<G: GeneratedModel<N>, const N: usize>(
+    sc: &Scenario,
+    label: &str,
+    gains: &Path,
+    o: &SweepOptions,
+    co: &CheckOptions,
+    observer: &dyn SweepObserver,
+) -> Result<Certificate, CertifyError> {
+    validate(o)?;
+    let sc = certificate_scenario(sc, label, gains)?;
+    let p = prepare::<G, N>(&sc, label, gains, o, co)?;
+    let indices: Vec<usize> = (0..o.samples)
+        .filter(|k| k % o.shard.1 == o.shard.0)
+        .collect();
+    observer.started(indices.len(), G::NAME);
+    let mut runs: Vec<RunResult> = indices
+        .par_iter()
+        .map(|&k| {
+            let r = run_sample::<G, N>(&p.x, &sample(&p.x, o.seed, k), &p.probe);
+            observer.run_done(p.judge.violates(&r));
+            r
+        })
+        .collect();
+    observer.finished();
+    let integrator_check =
+        (o.shard.1 == 1).then(|| recheck::recheck::<G, N>(&p.x, &p.probe, o, &p.judge, &mut runs));
+    // The scenario as stored: its gain file is the certificate's own `gains_file`.
+    let mut stored = p.x.scenario.clone();
+    stored.gains.file = None;
+    let id = Identity {
+        model: G::NAME,
+        model_sha256: G::SOURCE_SHA256.into(),
+        gains,
+        gains_sha256: sha256_file(gains)?,
+        scenario: label,
+        scenario_toml: stored.to_toml(),
+        check_options: co.clone(),
+    };
+    Ok(assemble(
+        id,
+        o,
+        &p.report,
+        p.duration,
+        runs,
+        integrator_check,
+    ))
+}
+
+/// What a sweep reports while it runs. The library prints nothing; the `verify` binary
+/// draws a progress bar from these calls. Runs finish in parallel, so the methods take
+/// `&self` and must be thread-safe.
+pub trait SweepObserver: Sync {
+    /// The sweep of `runs` runs on `model` starts.
+    fn started(&self, runs: usize, model: &str) {
+        let _ = (runs, model);
+    }
+    /// One run finished; `violates`: the judge found it violating.
+    fn run_done(&self, violates: bool) {
+        let _ = violates;
+    }
+    /// The sweep's runs are done (the integrator check may follow).
+    fn finished(&self) {}
+}
+
+/// A [`SweepObserver`] that ignores everything.
+pub struct Silent;
+
+impl SweepObserver for Silent {}
+
+/// [`certify_model`] for the generated model `sc.model`.
+pub fn certify(
+    sc: &Scenario,
+    label: &str,
+    gains: &Path,
+    o: &SweepOptions,
+    co: &CheckOptions,
+    observer: &dyn SweepObserver,
+) -> Result<Certificate, CertifyError> {
+    fxt_generated::with_model!(sc.model.as_str(), m => certify_model::<m::Generated, { m::DOF }>(sc, label, gains, o, co, observer))
+        .ok_or_else(|| CheckError::UnknownModel(sc.model.clone(), check::model_names()))?
+}
+
+/// Writes `value` as pretty JSON to `path` atomically (temporary file, then rename).
+pub fn write_atomic(path: &Path, value: &impl Serialize) -> Result<(), CertifyError> {
+    let io = |source| CertifyError::Io {
+        path: path.display().to_string(),
+        source,
+    };
+    let text = serde_json::to_string_pretty(value).expect("serialisable");
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir).map_err(io)?;
+    let tmp = dir.join(format!(
+        ".{}.tmp{}",
+        path.file_name()
+            .map(|f| f.to_string_lossy().into_owned())
+            .unwrap_or_default(),
+        std::process::id()
+    ));
+    std::fs::write(&tmp, text + "\n").map_err(io)?;
+    replace_with(&tmp, path).map_err(io)
+}
+
+/// Moves the finished file `tmp` to `dest`: by rename (atomic) onto a regular file or a
+/// new path; into anything else (`/dev/null`, a FIFO) by writing its contents, because a
+/// rename would replace that node with a regular file (as root, `--out /dev/null` turned
+/// the null device into a file of JSON that later readers of `/dev/null` received).
+pub fn replace_with(tmp: &Path, dest: &Path) -> std::io::Result<()> {
+    match std::fs::metadata(dest) {
+        Ok(m) if !m.is_file() => {
+            let written = std::fs::read(tmp).and_then(|bytes| std::fs::write(dest, bytes));
+            let _ = std::fs::remove_file(tmp);
+            written
+        }
+        _ => std::fs::rename(tmp, dest),
+    }
+}
+
+/// Recombines shard certificates (same model, gains, scenario and sweep apart from the
+/// shard) into the certificate of the whole sweep; the check is re-run from the
+/// scenario stored in the shards.
+pub fn merge(paths: &[PathBuf]) -> Result<Certificate, CertifyError> {
+    let mut shards = Vec::new();
+    for p in paths {
+        let text = std::fs::read_to_string(p).map_err(|source| CertifyError::Io {
+            path: p.display().to_string(),
+            source,
+        })?;
+        let c: Certificate = serde_json::from_str(&text).map_err(|e| CertifyError::Shard {
+            path: p.display().to_string(),
+            message: e.to_string(),
+        })?;
+        shards.push((p, c));
+    }
+    let Some((_, first)) = shards.first() else {
+        return Err(CertifyError::Option(
+            "merge needs at least one shard".into(),
+        ));
+    };
+    let whole = |c: &Certificate| SweepOptions {
+        shard: (0, 1),
+        ..c.sweep.clone()
+    };
+    let sweep = whole(first);
+    for (p, c) in &shards {
+        if c.model_sha256 != first.model_sha256
+            || c.gains_sha256 != first.gains_sha256
+            || c.scenario_toml != first.scenario_toml
+            || whole(c) != sweep
+            || c.check_options != first.check_options
+        {
+            return Err(CertifyError::Shard {
+                path: p.display().to_string(),
+                message:
+                    "model, gains, scenario, sweep or check settings differ from the first shard"
+                        .into(),
+            });
+        }
+    }
+    let mut seen = std::collections::BTreeSet::new();
+    let mut runs = Vec::new();
+    for (_, c) in &shards {
+        for r in &c.runs {
+            if seen.insert(r.sample.index) {
+                runs.push(r.clone());
+            }
+        }
+    }
+    if runs.len() != sweep.samples {
+        return Err(CertifyError::Option(format!(
+            "the shards hold {} of the sweep's {} samples",
+            runs.len(),
+            sweep.samples
+        )));
+    }
+    let gains = Path::new(&first.gains_file);
+    let gains_sha256 = sha256_file(gains)?;
+    if gains_sha256 != first.gains_sha256 {
+        return Err(CertifyError::Shard {
+            path: first.gains_file.clone(),
+            message: "the gain file changed since the shards were computed".into(),
+        });
+    }
+    let mut sc = Scenario::from_toml_str(&first.scenario_toml, &first.scenario)?;
+    sc.gains.file = Some(absolute(gains));
+    let id = Identity {
+        model: &first.model,
+        model_sha256: first.model_sha256.clone(),
+        gains,
+        gains_sha256,
+        scenario: &first.scenario,
+        scenario_toml: first.scenario_toml.clone(),
+        check_options: first.check_options.clone(),
+    };
+    runs.sort_by_key(|r| r.sample.index);
+    let merged = fxt_generated::with_model!(sc.model.as_str(), m => {
+        let p = prepare::<m::Generated, { m::DOF }>(&sc, &first.scenario, gains, &sweep, &first.check_options)?;
+        let check = recheck::recheck::<m::Generated, { m::DOF }>(&p.x, &p.probe, &sweep, &p.judge, &mut runs);
+        Ok::<_, CertifyError>(assemble(id, &sweep, &p.report, p.duration, runs, Some(check)))
+    });
+    merged.ok_or_else(|| CheckError::UnknownModel(sc.model.clone(), check::model_names()))?
+}

@@ -1,0 +1,1 @@
+//! Typed requests (filled in below).

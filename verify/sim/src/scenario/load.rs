@@ -1,0 +1,399 @@
+//! Loading, overriding (`--set`) and validating scenarios.
+
+use super::*;
+use crate::sim::{
+    ControlMode, DivergenceBounds, Dopri5Options, Integrator, MetricWindows, SimConfig,
+};
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+// ---------------------------------------------------------------------------------------
+// Loading, overriding, validating
+// ---------------------------------------------------------------------------------------
+
+impl Scenario {
+    /// Parses TOML text; `file` names the source in errors.
+    pub fn from_toml_str(text: &str, file: &str) -> Result<Self, ScenarioError> {
+        let sc: Scenario = toml::from_str(text).map_err(|e| ScenarioError::Parse {
+            file: file.to_string(),
+            message: e.to_string().trim_end().to_string(),
+        })?;
+        sc.validate(file)?;
+        Ok(sc)
+    }
+
+    /// Reads and parses a scenario file; the name defaults to the file stem.
+    pub fn load(path: &Path) -> Result<Self, ScenarioError> {
+        Self::load_with(path, &[])
+    }
+
+    /// Reads a scenario file and applies `key.path=value` overrides (`--set`) before
+    /// parsing, so overrides are checked exactly like file contents.
+    pub fn load_with(path: &Path, sets: &[String]) -> Result<Self, ScenarioError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+            file: file.clone(),
+            source,
+        })?;
+        let mut sc = Self::from_toml_with(&text, &file, sets)?;
+        if sc.name.is_none() {
+            sc.name = path.file_stem().map(|s| s.to_string_lossy().into_owned());
+        }
+        if let Some(g) = &sc.gains.file {
+            // Relative to the scenario file; `--gains` paths arrive absolute already.
+            let dir = path.parent().unwrap_or(Path::new(""));
+            sc.gains.file = Some(absolute(&dir.join(g)));
+        }
+        Ok(sc)
+    }
+
+    /// Parses TOML text with `key.path=value` overrides.
+    pub fn from_toml_with(text: &str, file: &str, sets: &[String]) -> Result<Self, ScenarioError> {
+        if sets.is_empty() {
+            return Self::from_toml_str(text, file);
+        }
+        let mut table: toml::Table = toml::from_str(text).map_err(|e| ScenarioError::Parse {
+            file: file.to_string(),
+            message: e.to_string().trim_end().to_string(),
+        })?;
+        for s in sets {
+            apply_set(&mut table, s, file)?;
+        }
+        let merged = toml::to_string(&table).map_err(|e| ScenarioError::Parse {
+            file: file.to_string(),
+            message: e.to_string(),
+        })?;
+        // Errors name the file and say that flags changed it (an error in an override
+        // names its own key); with no file text, everything came from the command line.
+        let label = if text.trim().is_empty() {
+            file.to_string()
+        } else {
+            format!("{file} (with command-line overrides)")
+        };
+        Self::from_toml_str(&merged, &label)
+    }
+
+    /// As TOML text.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).unwrap_or_else(|e| format!("# cannot serialise scenario: {e}\n"))
+    }
+
+    /// The scenario's name (default `"scenario"`).
+    pub fn name(&self) -> &str {
+        self.name.as_deref().unwrap_or("scenario")
+    }
+
+    /// Checks every value that does not depend on the model size, and that the model is
+    /// one of `fxt-generated`'s.
+    pub fn validate(&self, file: &str) -> Result<(), ScenarioError> {
+        if fxt_generated::MODELS.iter().all(|m| m.name != self.model) {
+            return Err(ScenarioError::invalid(
+                file,
+                "model",
+                format!("{:?}", self.model),
+                format!(
+                    "unknown model; generated models: {}",
+                    crate::model::model_names()
+                ),
+            ));
+        }
+        self.validate_settings(file)
+    }
+
+    /// [`Self::validate_settings`], and that the scenario names model `model`.
+    pub fn validate_for(&self, file: &str, model: &str) -> Result<(), ScenarioError> {
+        if self.model != model {
+            return Err(ScenarioError::invalid(
+                file,
+                "model",
+                format!("{:?}", self.model),
+                format!("the scenario is run on model {model:?}"),
+            ));
+        }
+        self.validate_settings(file)
+    }
+
+    /// Checks every value that does not depend on the model.
+    pub fn validate_settings(&self, file: &str) -> Result<(), ScenarioError> {
+        let inv = |field: &str, value: &dyn fmt::Display, msg: &str| {
+            Err(ScenarioError::invalid(file, field, value, msg))
+        };
+        let pos = |field: &str, v: f64| -> Result<(), ScenarioError> {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                inv(field, &v, "must be finite and > 0")
+            }
+        };
+        pos("duration", self.duration)?;
+        let s = &self.simulation;
+        pos("simulation.dt", s.dt)?;
+        if s.dt > self.duration {
+            return inv("simulation.dt", &s.dt, "must not exceed duration");
+        }
+        pos("simulation.rate_hz", s.rate_hz)?;
+        pos("simulation.record_interval", s.record_interval)?;
+        for (f, v) in [
+            ("simulation.rtol", s.rtol),
+            ("simulation.atol", s.atol),
+            ("simulation.h_init", s.h_init),
+            ("simulation.h_min", s.h_min),
+            ("simulation.h_max", s.h_max),
+            ("simulation.max_abs_q", s.max_abs_q),
+            ("simulation.max_abs_qd", s.max_abs_qd),
+            ("simulation.max_abs_tau", s.max_abs_tau),
+        ] {
+            if let Some(v) = v {
+                pos(f, v)?;
+            }
+        }
+        if s.mode == ModeKind::Sampled && s.integrator == IntegratorKind::Rk4 {
+            let n = (1.0 / (s.rate_hz * s.dt)).round();
+            if n < 1.0 || (n * s.dt * s.rate_hz - 1.0).abs() > 1e-9 {
+                return inv(
+                    "simulation.dt",
+                    &s.dt,
+                    &format!(
+                        "must divide the sample period 1/rate_hz = {} in sampled mode",
+                        1.0 / s.rate_hz
+                    ),
+                );
+            }
+        }
+        let c = &self.controller;
+        if c.acceleration == AccelKind::Estimated {
+            if s.mode != ModeKind::Sampled {
+                return inv(
+                    "controller.acceleration",
+                    &"\"estimated\"",
+                    "needs simulation.mode = \"sampled\" (the estimator runs at the control rate)",
+                );
+            }
+            if c.acceleration_cutoff_hz.is_nan() || c.acceleration_cutoff_hz <= 0.0 {
+                return inv(
+                    "controller.acceleration_cutoff_hz",
+                    &c.acceleration_cutoff_hz,
+                    "must be > 0 (inf = no filtering)",
+                );
+            }
+        }
+        let u = &self.uncertainty;
+        pos("uncertainty.nominal_factor", u.nominal_factor)?;
+        for (w, f) in [
+            (self.metrics.error_window, "metrics.error_window"),
+            (self.metrics.torque_window, "metrics.torque_window"),
+            (self.metrics.estimation_window, "metrics.estimation_window"),
+        ] {
+            if let Some([a, b]) = w {
+                if !(a.is_finite() && b.is_finite() && a >= 0.0 && a < b) {
+                    return inv(
+                        f,
+                        &format!("[{a}, {b}]"),
+                        "must be [start, end] with 0 <= start < end",
+                    );
+                }
+            }
+        }
+        for (f, v) in [
+            ("metrics.error_threshold", self.metrics.error_threshold),
+            (
+                "metrics.estimation_threshold",
+                self.metrics.estimation_threshold,
+            ),
+        ] {
+            if let Some(v) = v {
+                pos(f, v)?;
+            }
+        }
+        if !(self.disturbance.scale.is_finite()) {
+            return inv(
+                "disturbance.scale",
+                &self.disturbance.scale,
+                "must be finite",
+            );
+        }
+        pos("disturbance.speed", self.disturbance.speed)?;
+        if self.reference.kind == SignalKind::None {
+            return inv(
+                "reference.kind",
+                &"\"none\"",
+                "a reference needs paper, harmonic or hold",
+            );
+        }
+        for (name, spec) in [
+            ("reference", &self.reference),
+            ("disturbance", &self.disturbance.as_signal()),
+        ] {
+            if let Some(w) = spec.omega {
+                if !w.is_finite() {
+                    return inv(&format!("{name}.omega"), &w, "must be finite");
+                }
+            }
+            let extra = match spec.kind {
+                SignalKind::Model | SignalKind::Paper | SignalKind::None => [
+                    ("offset", spec.offset.is_some()),
+                    ("sin", spec.sin.is_some()),
+                    ("cos", spec.cos.is_some()),
+                    ("omega", spec.omega.is_some()),
+                ]
+                .into_iter()
+                .find(|(_, set)| *set),
+                SignalKind::Hold => [
+                    ("sin", spec.sin.is_some()),
+                    ("cos", spec.cos.is_some()),
+                    ("omega", spec.omega.is_some()),
+                ]
+                .into_iter()
+                .find(|(_, set)| *set),
+                SignalKind::Harmonic => None,
+            };
+            if let Some((f, _)) = extra {
+                return inv(
+                    &format!("{name}.{f}"),
+                    &"(set)",
+                    &format!("not used by {name}.kind = {:?}", kind_name(spec.kind)),
+                );
+            }
+        }
+        let i = &self.initial;
+        if i.q.is_some() && i.e.is_some() {
+            return inv(
+                "initial.e",
+                &i.e.as_ref().map(|v| v.to_string()).unwrap_or_default(),
+                "give either initial.q or initial.e, not both",
+            );
+        }
+        if i.qd.is_some() && i.ed.is_some() {
+            return inv(
+                "initial.ed",
+                &i.ed.as_ref().map(|v| v.to_string()).unwrap_or_default(),
+                "give either initial.qd or initial.ed, not both",
+            );
+        }
+        Ok(())
+    }
+
+    /// The simulator settings.
+    pub fn sim_config(&self, record: bool) -> SimConfig {
+        let s = &self.simulation;
+        let d = Dopri5Options::default();
+        let integrator = match s.integrator {
+            IntegratorKind::Rk4 => Integrator::Rk4 { dt: s.dt },
+            IntegratorKind::Dopri5 => Integrator::Dopri5(Dopri5Options {
+                rtol: s.rtol.unwrap_or(d.rtol),
+                atol: s.atol.unwrap_or(d.atol),
+                h_init: s.h_init.unwrap_or(d.h_init),
+                h_min: s.h_min.unwrap_or(d.h_min),
+                h_max: s.h_max.unwrap_or(d.h_max),
+            }),
+        };
+        let mode = match s.mode {
+            ModeKind::Continuous => ControlMode::Continuous,
+            ModeKind::Sampled => ControlMode::Sampled { rate_hz: s.rate_hz },
+        };
+        let w = MetricWindows::default();
+        let m = &self.metrics;
+        let b = DivergenceBounds::default();
+        SimConfig {
+            duration: self.duration,
+            integrator,
+            mode,
+            record_interval: record.then_some(s.record_interval),
+            windows: MetricWindows {
+                error: m.error_window.map(|[a, b]| (a, b)).unwrap_or(w.error),
+                torque: m.torque_window.map(|[a, b]| (a, b)).unwrap_or(w.torque),
+                estimation: m
+                    .estimation_window
+                    .map(|[a, b]| (a, b))
+                    .unwrap_or(w.estimation),
+                error_threshold: m.error_threshold.unwrap_or(w.error_threshold),
+                estimation_threshold: m.estimation_threshold.unwrap_or(w.estimation_threshold),
+            },
+            bounds: DivergenceBounds {
+                max_abs_q: s.max_abs_q.unwrap_or(b.max_abs_q),
+                max_abs_qd: s.max_abs_qd.unwrap_or(b.max_abs_qd),
+                max_abs_tau: s.max_abs_tau.unwrap_or(b.max_abs_tau),
+            },
+            probe: None,
+            settled_dt: None,
+        }
+    }
+}
+
+impl DisturbanceSpec {
+    pub(crate) fn as_signal(&self) -> SignalSpec {
+        SignalSpec {
+            kind: self.kind,
+            offset: self.offset.clone(),
+            sin: self.sin.clone(),
+            cos: self.cos.clone(),
+            omega: self.omega,
+        }
+    }
+}
+
+fn kind_name(k: SignalKind) -> &'static str {
+    match k {
+        SignalKind::Model => "model",
+        SignalKind::Paper => "paper",
+        SignalKind::Harmonic => "harmonic",
+        SignalKind::Hold => "hold",
+        SignalKind::None => "none",
+    }
+}
+
+/// Applies one `a.b.c=value` override to a TOML table. The value is parsed as TOML
+/// (`1e-4`, `[0.1, 0.2, 0.3]`, `"sampled"`, `true`); anything that is not valid TOML is
+/// taken as a string.
+pub fn apply_set(table: &mut toml::Table, set: &str, file: &str) -> Result<(), ScenarioError> {
+    let Some((key, raw)) = set.split_once('=') else {
+        return Err(ScenarioError::invalid(
+            file,
+            "--set",
+            set,
+            "expected key.path=value",
+        ));
+    };
+    let key = key.trim();
+    let raw = raw.trim();
+    let value = match toml::from_str::<toml::Table>(&format!("v = {raw}")) {
+        Ok(mut t) => t
+            .remove("v")
+            .unwrap_or(toml::Value::String(raw.to_string())),
+        Err(_) => toml::Value::String(raw.to_string()),
+    };
+    let parts: Vec<&str> = key.split('.').collect();
+    if parts.iter().any(|p| p.is_empty()) {
+        return Err(ScenarioError::invalid(
+            file,
+            "--set",
+            set,
+            "empty key segment",
+        ));
+    }
+    let mut t = table;
+    for p in &parts[..parts.len() - 1] {
+        let entry = t
+            .entry(p.to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        t = match entry {
+            toml::Value::Table(t) => t,
+            _ => {
+                return Err(ScenarioError::invalid(
+                    file,
+                    key,
+                    raw,
+                    format!("`{p}` is not a table"),
+                ))
+            }
+        };
+    }
+    t.insert(parts[parts.len() - 1].to_string(), value);
+    Ok(())
+}
+
+/// `p` made absolute against the working directory (unchanged if that fails, e.g. for an
+/// empty path; loading then reports the path as given).
+pub fn absolute(p: &Path) -> PathBuf {
+    std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf())
+}

@@ -1,0 +1,426 @@
+//! Running a scenario: [`Experiment`] resolves it once for a model, then runs it with or
+//! without a [`Perturbation`] (what a certificate samples), through one code path.
+
+use super::*;
+use crate::sim::{
+    self, ClosedLoop, InitialState, Metrics, ProbeConfig, RunStats, SimConfig, TimeSeries,
+};
+use fxt_control::nftsmc::{
+    fasmdob_nftsmc, ftc, ftdob_nftsmc, fxtntsmc, nftsmc_fixed_gain, nftsmc_without_observer,
+};
+use fxt_control::{
+    AccelerationSource, Controller, Dynamics, Fasmdob, Ftdob, GainError, GeneratedModel, Harmonic,
+    NoObserver, ObserverSurface, Reference, Scaled, Shared, StageCache,
+};
+use std::collections::BTreeMap;
+
+/// What a scenario run produced (model size erased).
+#[derive(Clone, Debug)]
+pub struct ScenarioRun {
+    /// Scenario name.
+    pub name: String,
+    /// Controller name (e.g. `FASMDOB-NFTSMC`).
+    pub controller: String,
+    /// Coordinate names.
+    pub coordinates: Vec<String>,
+    /// Figures of merit (with the certificate probe's, if it ran).
+    pub metrics: Metrics,
+    /// Counters and wall time.
+    pub stats: RunStats,
+    /// Recorded time series (if requested).
+    pub series: Option<TimeSeries>,
+    /// Whether the plant and nominal model were the constant-folded `Specialized` code.
+    pub specialized: bool,
+}
+
+/// How to run: record the time series, and/or run the certificate probe.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RunOptions {
+    /// Keep the time series at the scenario's recording interval.
+    pub record: bool,
+    /// The certificate probe.
+    pub probe: Option<ProbeConfig>,
+}
+
+/// A change to a scenario's run: what a certificate samples.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Perturbation<const N: usize> {
+    /// Initial state instead of the scenario's.
+    pub initial: Option<InitialState<N>>,
+    /// Factor on the disturbance's amplitude (times the scenario's `scale`).
+    pub disturbance_scale: f64,
+    /// Factor on the disturbance's frequency (times the scenario's `speed`).
+    pub disturbance_speed: f64,
+    /// Nominal factor `f` instead of the scenario's.
+    pub nominal_factor: Option<f64>,
+}
+
+impl<const N: usize> Default for Perturbation<N> {
+    fn default() -> Self {
+        Self {
+            initial: None,
+            disturbance_scale: 1.0,
+            disturbance_speed: 1.0,
+            nominal_factor: None,
+        }
+    }
+}
+
+/// A scenario resolved for model `G`: gains, signals, initial state, settings.
+#[derive(Clone, Debug)]
+pub struct Experiment<const N: usize> {
+    /// The scenario.
+    pub scenario: Scenario,
+    /// Its file (for error messages).
+    pub file: String,
+    /// Its gains.
+    pub gains: ResolvedGains<N>,
+    /// Reference trajectory.
+    pub reference: Harmonic<N>,
+    /// External disturbance (with the scenario's `scale` and `speed`).
+    pub disturbance: Harmonic<N>,
+    /// Initial state.
+    pub initial: InitialState<N>,
+    /// Simulator settings (recording off).
+    pub config: SimConfig,
+    /// The requirement and sample classes.
+    pub requirement: Requirement,
+    /// Coordinate names.
+    pub coordinates: Vec<String>,
+    plant_params: Option<Vec<f64>>,
+    nominal_params: Option<Vec<f64>>,
+}
+
+fn params_with(
+    base: &[f64],
+    names: &[&str],
+    overrides: &BTreeMap<String, f64>,
+    file: &str,
+    section: &str,
+) -> Result<Option<Vec<f64>>, ScenarioError> {
+    if overrides.is_empty() {
+        return Ok(None);
+    }
+    let mut a = base.to_vec();
+    for (k, v) in overrides {
+        let field = format!("uncertainty.{section}.{k}");
+        let Some(i) = names.iter().position(|n| n == k) else {
+            return Err(ScenarioError::invalid(
+                file,
+                field,
+                v,
+                format!(
+                    "unknown parameter; the model's parameters are: {}",
+                    names.join(", ")
+                ),
+            ));
+        };
+        if !v.is_finite() {
+            return Err(ScenarioError::invalid(file, field, v, "must be finite"));
+        }
+        a[i] = *v;
+    }
+    Ok(Some(a))
+}
+
+fn gain_err(file: &str, e: GainError) -> ScenarioError {
+    ScenarioError::invalid(
+        file,
+        format!("gains ({}.{}[{}])", e.gains, e.field, e.index),
+        e.value,
+        e.to_string(),
+    )
+}
+
+fn initial_state<const N: usize>(
+    sc: &Scenario,
+    file: &str,
+    r0: &Reference<N>,
+) -> Result<InitialState<N>, ScenarioError> {
+    let i = &sc.initial;
+    let q = match (&i.q, &i.e) {
+        (Some(q), _) => q.to_array::<N>(file, "initial.q")?,
+        (None, Some(e)) => {
+            let e = e.to_array::<N>(file, "initial.e")?;
+            core::array::from_fn(|k| r0.q[k] + e[k])
+        }
+        (None, None) => [0.0; N],
+    };
+    let qd = match (&i.qd, &i.ed) {
+        (Some(v), _) => v.to_array::<N>(file, "initial.qd")?,
+        (None, Some(e)) => {
+            let e = e.to_array::<N>(file, "initial.ed")?;
+            core::array::from_fn(|k| r0.qd[k] + e[k])
+        }
+        (None, None) => [0.0; N],
+    };
+    Ok(InitialState { q, qd })
+}
+
+impl<const N: usize> Experiment<N> {
+    /// Resolves scenario `sc` (read from `file`) for model `G`.
+    pub fn new<G: GeneratedModel<N>>(sc: &Scenario, file: &str) -> Result<Self, ScenarioError> {
+        sc.validate_for(file, G::NAME)?;
+        let u = &sc.uncertainty;
+        let gains = ResolvedGains::<N>::resolve(sc, file)?;
+        let reference = signals::resolve(
+            &sc.reference,
+            file,
+            "reference",
+            &fxt_control::paper::REFERENCE,
+            signals::model_reference::<G, N>(),
+        )?;
+        let disturbance = signals::resolve(
+            &sc.disturbance.as_signal(),
+            file,
+            "disturbance",
+            &fxt_control::paper::DISTURBANCE,
+            signals::model_disturbance::<G, N>(&reference),
+        )?
+        .scaled(sc.disturbance.scale)
+        .sped_up(sc.disturbance.speed);
+        let initial = initial_state::<N>(sc, file, &reference.reference(0.0))?;
+        let requirement = Requirement::resolve::<G, N>(sc, file, &reference)?;
+        Ok(Self {
+            scenario: sc.clone(),
+            file: file.to_string(),
+            gains,
+            reference,
+            disturbance,
+            initial,
+            config: sc.sim_config(false),
+            requirement,
+            coordinates: G::COORDINATES.iter().map(|c| c.name.to_string()).collect(),
+            plant_params: params_with(
+                G::URDF_PARAMS,
+                G::PARAM_NAMES,
+                &u.plant_params,
+                file,
+                "plant_params",
+            )?,
+            nominal_params: params_with(
+                G::URDF_PARAMS,
+                G::PARAM_NAMES,
+                &u.nominal_params,
+                file,
+                "nominal_params",
+            )?,
+        })
+    }
+
+    /// Runs the scenario on model `G` with perturbation `p`.
+    pub fn run<G: GeneratedModel<N>>(
+        &self,
+        p: &Perturbation<N>,
+        o: &RunOptions,
+    ) -> Result<ScenarioRun, RunError> {
+        let f = p
+            .nominal_factor
+            .unwrap_or(self.scenario.uncertainty.nominal_factor);
+        let ge = |e: GainError| RunError::from(gain_err(&self.file, e));
+        let env = Env {
+            x: self,
+            p,
+            o,
+            specialized: self.plant_params.is_none() && self.nominal_params.is_none(),
+        };
+        if env.specialized {
+            // Constant-folded code for both (the common case; ~35 % faster dynamics), and
+            // one evaluation of H and Cq̇ + g per state for the plant and the nominal
+            // model H₀ = fH alike (fxt_control::shared).
+            let cache = StageCache::new();
+            let plant = Shared::new(G::specialized(), &cache);
+            let nominal = Scaled::new(Shared::new(G::specialized(), &cache), f).map_err(ge)?;
+            env.dispatch(&plant, &nominal)
+        } else {
+            let model = |v: &Option<Vec<f64>>, k: f64| {
+                G::parametric(v.as_deref().unwrap_or(G::URDF_PARAMS), k)
+                    .expect("one value per parameter")
+            };
+            // Different parameters: one cache each (the controller's inverse dynamics and
+            // the observer's nominal acceleration still share theirs).
+            let (plant_cache, nominal_cache) = (StageCache::new(), StageCache::new());
+            env.dispatch(
+                &Shared::new(model(&self.plant_params, 1.0), &plant_cache),
+                &Shared::new(model(&self.nominal_params, f), &nominal_cache),
+            )
+        }
+    }
+}
+
+/// Runs a scenario on the generated model it names; `record` keeps the time series.
+pub fn run(sc: &Scenario, file: &str, record: bool) -> Result<ScenarioRun, RunError> {
+    let o = RunOptions {
+        record,
+        probe: None,
+    };
+    fxt_generated::with_model!(sc.model.as_str(), m => {
+        run_model::<m::Generated, { m::DOF }>(sc, file, &o)
+    })
+    .unwrap_or_else(|| {
+        Err(ScenarioError::invalid(
+            file,
+            "model",
+            format!("{:?}", sc.model),
+            format!(
+                "unknown model; generated models: {}",
+                crate::model::model_names()
+            ),
+        )
+        .into())
+    })
+}
+
+/// Runs a scenario on model `G` (which must be the model it names).
+pub fn run_model<G: GeneratedModel<N>, const N: usize>(
+    sc: &Scenario,
+    file: &str,
+    o: &RunOptions,
+) -> Result<ScenarioRun, RunError> {
+    Experiment::<N>::new::<G>(sc, file)?.run::<G>(&Perturbation::default(), o)
+}
+
+struct Env<'a, const N: usize> {
+    x: &'a Experiment<N>,
+    p: &'a Perturbation<N>,
+    o: &'a RunOptions,
+    specialized: bool,
+}
+
+impl<const N: usize> Env<'_, N> {
+    fn dispatch<P, NM>(&self, plant: &P, nominal: &NM) -> Result<ScenarioRun, RunError>
+    where
+        P: Dynamics<N>,
+        NM: Dynamics<N> + Clone,
+    {
+        let x = self.x;
+        let file = x.file.as_str();
+        let g = &x.gains;
+        let ge = |e: GainError| RunError::from(gain_err(file, e));
+        let c = &x.scenario.controller;
+        let surface = match c.observer_surface {
+            SurfaceKind::Derivative => ObserverSurface::Derivative,
+            SurfaceKind::AsPrinted => ObserverSurface::AsPrinted,
+        };
+        let accel = match c.acceleration {
+            AccelKind::Plant => AccelerationSource::Plant,
+            AccelKind::Estimated => AccelerationSource::Estimated {
+                cutoff_hz: c.acceleration_cutoff_hz,
+            },
+        };
+        let fasmdob = Fasmdob::new(g.paper.observer)
+            .map_err(ge)?
+            .with_surface(surface)
+            .with_acceleration(accel);
+        let fixed = Fasmdob::fixed_gain(g.paper.observer, g.fixed_chi)
+            .map_err(ge)?
+            .with_surface(surface)
+            .with_acceleration(accel);
+        let ftdob = Ftdob::new(g.ftdob).map_err(ge)?;
+        let nom = || nominal.clone();
+        let p = &g.paper;
+        use LawKind as L;
+        use ObserverKind as O;
+        match (c.law, c.observer) {
+            (L::Nftsmc, O::Fasmdob) => self.execute(
+                plant,
+                nominal,
+                &fasmdob_nftsmc(nom(), p).map_err(ge)?.with_observer(fasmdob),
+            ),
+            (L::Nftsmc, O::FasmdobFixedGain) => self.execute(
+                plant,
+                nominal,
+                &nftsmc_fixed_gain(nom(), p, g.fixed_chi)
+                    .map_err(ge)?
+                    .with_observer(fixed),
+            ),
+            (L::Nftsmc, O::Ftdob) => self.execute(
+                plant,
+                nominal,
+                &ftdob_nftsmc(nom(), &g.ftdob, &p.surface, &p.reaching).map_err(ge)?,
+            ),
+            (L::Nftsmc, O::None) => self.execute(
+                plant,
+                nominal,
+                &nftsmc_without_observer(nom(), &p.surface, &p.reaching).map_err(ge)?,
+            ),
+            (L::Ftc, O::Fasmdob) => {
+                self.execute(plant, nominal, &ftc(nom(), &g.ftc, fasmdob).map_err(ge)?)
+            }
+            (L::Ftc, O::FasmdobFixedGain) => {
+                self.execute(plant, nominal, &ftc(nom(), &g.ftc, fixed).map_err(ge)?)
+            }
+            (L::Ftc, O::Ftdob) => {
+                self.execute(plant, nominal, &ftc(nom(), &g.ftc, ftdob).map_err(ge)?)
+            }
+            (L::Ftc, O::None) => {
+                self.execute(plant, nominal, &ftc(nom(), &g.ftc, NoObserver).map_err(ge)?)
+            }
+            (L::Fxtntsmc, O::Fasmdob) => self.execute(
+                plant,
+                nominal,
+                &fxtntsmc(nom(), &g.fxtntsmc, fasmdob).map_err(ge)?,
+            ),
+            (L::Fxtntsmc, O::FasmdobFixedGain) => self.execute(
+                plant,
+                nominal,
+                &fxtntsmc(nom(), &g.fxtntsmc, fixed).map_err(ge)?,
+            ),
+            (L::Fxtntsmc, O::Ftdob) => self.execute(
+                plant,
+                nominal,
+                &fxtntsmc(nom(), &g.fxtntsmc, ftdob).map_err(ge)?,
+            ),
+            (L::Fxtntsmc, O::None) => self.execute(
+                plant,
+                nominal,
+                &fxtntsmc(nom(), &g.fxtntsmc, NoObserver).map_err(ge)?,
+            ),
+        }
+    }
+
+    fn execute<P, NM, C>(&self, plant: &P, nominal: &NM, ctrl: &C) -> Result<ScenarioRun, RunError>
+    where
+        P: Dynamics<N>,
+        NM: Dynamics<N>,
+        C: Controller<N>,
+    {
+        let x = self.x;
+        let dist = x
+            .disturbance
+            .scaled(self.p.disturbance_scale)
+            .sped_up(self.p.disturbance_speed);
+        let reference = |t: f64| x.reference.reference(t);
+        let disturbance = |t: f64| dist.value(t);
+        let cl = ClosedLoop {
+            plant,
+            nominal,
+            controller: ctrl,
+            reference: &reference,
+            disturbance: &disturbance,
+        };
+        let mut cfg = x.config.clone();
+        if self.o.record {
+            cfg.record_interval = Some(x.scenario.simulation.record_interval);
+        }
+        cfg.probe = self.o.probe.clone();
+        let init = self.p.initial.unwrap_or(x.initial);
+        let name = x.scenario.name().to_string();
+        let out = sim::simulate(&cl, &init, &cfg).map_err(|source| RunError::Sim {
+            name: name.clone(),
+            source: Box::new(source),
+        })?;
+        let coords: Vec<&str> = x.coordinates.iter().map(|s| s.as_str()).collect();
+        let series =
+            (!out.records.is_empty()).then(|| TimeSeries::from_records(&out.records, &coords));
+        Ok(ScenarioRun {
+            name,
+            controller: ctrl.name().to_string(),
+            coordinates: x.coordinates.clone(),
+            metrics: out.metrics,
+            stats: out.stats,
+            series,
+            specialized: self.specialized,
+        })
+    }
+}

@@ -1,0 +1,1 @@
+//! Input files read once (filled in below).

@@ -1,0 +1,798 @@
+//! `verify synthesize`: gains that meet a requirement — settling budget `T` and accuracy
+//! `ε` — for a model, confirmed by a certificate.
+//!
+//! **What is budgeted.** The settling bound of the accuracy chain
+//! ([`fxt_proof::bounds::chain`]), `t_w + T_v + T_m + T_e(ε)` with `t_w = T_v + T_m`, every
+//! phase its tightest closed form ([`fxt_proof::bounds::Comparison::tightest`]), and the chain's
+//! regions: `|e| ≤ ε` after the bound, under the premise `|Ṫ| ≤ χ` on `t ≥ t_w`.
+//!
+//! **Per coordinate** (the chain of one coordinate depends only on its own gains and
+//! premise, so the problem separates), [`program::Problem`] is a conic program (Clarabel)
+//! in the nine gains of [`program::GAINS`] and the observer region `σ̄`, for fixed
+//! exponents, proof constants and reaching region `θ`. Around it:
+//!
+//! 1. both gains that can carry the reaching region ([`program::Carrier`]) are tried;
+//! 2. the exponents the paper leaves open are searched per phase over a small grid
+//!    ([`EXPONENT_GRID`]: `(η, γ)`, `(v₁, v₂)`, `(b₁, g₁)`), one phase at a time, keeping
+//!    what lowers the effort; `B₁` sits at half its bound `2(g₂−1)/π` and `ω_e` at `ε`;
+//! 3. the proof constants `γ₀`, `ρ_v`, `η_s` (one set for all coordinates, stored in the
+//!    gain file) are searched over [`CONSTANT_GRID`] the same way.
+//!
+//! **Premise rounds.** The premise depends on the gains (the transient is theirs): it is
+//! estimated for the starting gains ([`fxt_proof::premise`]), the gains synthesised, the
+//! premise re-estimated for them, and so on until it stops growing. Then `verify certify`
+//! runs the result (64 samples by default). If a run exceeds the premise, the bounds are
+//! raised to what the runs measured times [`MEASURED_MARGIN`] and the gains synthesised
+//! again. A torque limit is checked by the certificate; when the runs exceed it the
+//! synthesis stops and reports the peak torque the gains need. The gains and the
+//! certificate are written only when the certificate passes; otherwise the report says
+//! what was tried and the closest requirement met.
+
+pub mod conic;
+pub mod program;
+
+use fxt_certify::{self as certify, Certificate, SweepOptions};
+use fxt_control::paper::PaperGains;
+use fxt_control::GeneratedModel;
+use fxt_proof::bounds::{self, DisturbanceBounds, ProofConstants};
+use fxt_proof::check::{CheckError, CheckOptions};
+use fxt_proof::premise;
+use fxt_sim::gains_file::{self, GainFile, RequirementRecord};
+use fxt_sim::scenario::{Experiment, Scenario};
+use program::{Carrier, Problem, Solved, GAINS};
+use rayon::prelude::*;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+/// Factor on measured premise maxima when a certificate's runs exceed the bounds.
+pub const MEASURED_MARGIN: f64 = 1.5;
+
+/// The exponents searched, per phase (the first of each is the paper's Table 2).
+///
+/// The grid stops short of large high powers and small low powers on purpose: `v₂ = 2`
+/// (with the arctan amplification `1/P(s) ~ |s|^{v₃}`) or `b₁ = 2` make the reaching
+/// transient from the far corners of a joint range so stiff that a fixed-step integrator
+/// at `10⁻⁴` s diverges, and `v₁ = 0.3` sharpens the zero crossings of `sig^{v₁}(s)`
+/// that the premise's jump term has to cover.
+pub const EXPONENT_GRID: ExponentGrid = ExponentGrid {
+    observer: &[(1.2, 0.7), (1.5, 0.5), (2.0, 0.5)],
+    reaching: &[(0.5, 1.2), (0.5, 1.5), (0.7, 1.5)],
+    surface: &[(1.2, 0.7), (1.5, 0.6), (1.5, 0.55)],
+};
+
+/// Exponent choices per phase.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct ExponentGrid {
+    /// `(η, γ)` of (10).
+    pub observer: &'static [(f64, f64)],
+    /// `(v₁, v₂)` of (18).
+    pub reaching: &'static [(f64, f64)],
+    /// `(b₁, g₁)` of (13)–(14).
+    pub surface: &'static [(f64, f64)],
+}
+
+/// Relative growth of the a-priori premise that makes a round synthesise again.
+const ESTIMATE_TOLERANCE: f64 = 0.05;
+/// At most this many such rounds.
+const ESTIMATE_ROUNDS: usize = 2;
+
+/// The values each proof constant is searched over.
+pub const CONSTANT_GRID: [f64; 3] = [0.3, 0.5, 0.7];
+
+/// Settings of a synthesis.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SynthOptions {
+    /// Effort weight of each gain of [`GAINS`].
+    pub weights: [f64; 9],
+    /// Box of every decision gain.
+    pub gain_box: [f64; 2],
+    /// Starting proof constants.
+    pub constants: ProofConstants,
+    /// Search the exponents ([`EXPONENT_GRID`]).
+    pub search_exponents: bool,
+    /// Search the proof constants ([`CONSTANT_GRID`]).
+    pub search_constants: bool,
+    /// Premise rounds (estimate and certificate).
+    pub rounds: usize,
+    /// Certificate runs (0: no confirmation).
+    pub samples: usize,
+    /// Certificate seed.
+    pub seed: u64,
+}
+
+impl Default for SynthOptions {
+    fn default() -> Self {
+        Self {
+            weights: [1.0; 9],
+            gain_box: [1e-3, 1e5],
+            constants: ProofConstants::default(),
+            search_exponents: true,
+            search_constants: true,
+            rounds: 6,
+            samples: 64,
+            seed: 1,
+        }
+    }
+}
+
+/// One coordinate of the result.
+#[derive(Clone, Debug, Serialize)]
+pub struct CoordinateResult {
+    /// Coordinate.
+    pub index: usize,
+    /// Its name.
+    pub name: String,
+    /// The solution.
+    pub solved: Solved,
+    /// Which gain carries the reaching region.
+    pub carrier: Carrier,
+    /// `(η, γ)`, `(v₁, v₂)`, `(b₁, g₁)` chosen.
+    pub exponents: [(f64, f64); 3],
+}
+
+/// One premise round.
+#[derive(Clone, Debug, Serialize)]
+pub struct Round {
+    /// The premise used.
+    pub premise: DisturbanceBounds,
+    /// Where it came from.
+    pub source: String,
+    /// The constants chosen.
+    pub constants: ProofConstants,
+    /// Effort of the result (`None`: infeasible).
+    pub effort: Option<f64>,
+    /// The certificate's failures, if it ran and failed.
+    pub certificate_failures: Vec<String>,
+}
+
+/// The outcome.
+#[derive(Clone, Debug, Serialize)]
+pub struct Synthesis<const N: usize> {
+    /// The gain file (with `[constants]`, `[premise]`, `[requirement]`), if it passed.
+    #[serde(skip)]
+    pub file: Option<GainFile<N>>,
+    /// Per coordinate, of the last round.
+    pub coordinates: Vec<CoordinateResult>,
+    /// Every round.
+    pub rounds: Vec<Round>,
+    /// The certificate of the result (if confirmed).
+    #[serde(skip)]
+    pub certificate: Option<Certificate>,
+    /// When it failed: the smallest budget met at the accuracy target with the last
+    /// premise (s), if one was found.
+    pub closest_budget: Option<f64>,
+    /// When the torque limit stopped it: the last round's measured peak `|τᵢ|` (N·m or N),
+    /// the torque limit those gains meet. The program does not shape the gains for a
+    /// torque limit; it only confirms one.
+    pub closest_torque_limit: Option<Vec<f64>>,
+    /// Notes on the template.
+    pub notes: Vec<String>,
+    /// Wall time (s).
+    pub seconds: f64,
+}
+
+/// Why a synthesis could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum SynthError {
+    /// Bad option value.
+    #[error("{0}")]
+    Option(String),
+    /// The check, scenario or gain file failed.
+    #[error(transparent)]
+    Check(#[from] CheckError),
+    /// The certificate could not be produced.
+    #[error(transparent)]
+    Certify(#[from] certify::CertifyError),
+}
+
+/// The template with `B₁` at half its bound and `ω_e` at the accuracy target (module
+/// docs); the notes say what moved.
+pub fn prepare_template<const N: usize>(t: &mut PaperGains<N>, accuracy: &[f64]) -> Vec<String> {
+    let mut notes = Vec::new();
+    let s = &mut t.surface;
+    for ((b1, g2), (omega, eps)) in s
+        .big_b1
+        .iter_mut()
+        .zip(&s.g2)
+        .zip(s.omega_e.iter_mut().zip(accuracy))
+    {
+        *b1 = 0.5 * bounds::b1_limit(*g2);
+        *omega = *eps;
+    }
+    notes.push("B1 at half its bound 2(g2-1)/pi, omega_e at the accuracy target".into());
+    notes
+}
+
+/// The coordinate-`i` problem for exponents `ex`.
+fn problem<const N: usize>(
+    t: &PaperGains<N>,
+    i: usize,
+    ex: [(f64, f64); 3],
+    k: &ProofConstants,
+    premise: &DisturbanceBounds,
+    x: &Experiment<N>,
+    o: &SynthOptions,
+) -> Problem {
+    let mut one = gains_file::resize::<N, 1>(t);
+    gains_file::copy_coordinate(t, i, &mut one, 0);
+    (one.observer.eta[0], one.observer.gamma[0]) = ex[0];
+    (one.reaching.v1[0], one.reaching.v2[0]) = ex[1];
+    (one.surface.b1[0], one.surface.g1[0]) = ex[2];
+    Problem {
+        template: one,
+        constants: *k,
+        accuracy: x.requirement.accuracy[i],
+        premise: DisturbanceBounds {
+            t_max: vec![premise.t_max[i]],
+            t_rate_max: vec![premise.t_rate_max[i]],
+            t_jump: vec![premise.jump(i)],
+        },
+        budget: x.requirement.budget.unwrap_or(f64::INFINITY),
+        carrier: Carrier::Linear,
+        weights: o.weights,
+        gain_box: o.gain_box,
+    }
+}
+
+/// The better of the two carriers for problem `p` (module docs, step 1).
+fn solve_carriers(p: &Problem) -> Option<(Solved, Carrier)> {
+    let start = p.start();
+    [Carrier::Linear, Carrier::LowPower]
+        .into_iter()
+        .filter_map(|carrier| {
+            Problem {
+                carrier,
+                ..p.clone()
+            }
+            .solve(&start)
+            .map(|s| (s, carrier))
+        })
+        .min_by(|a, b| a.0.effort.total_cmp(&b.0.effort))
+}
+
+/// Coordinate `i`'s best gains (module docs, steps 1–2).
+fn solve_coordinate<const N: usize>(
+    t: &PaperGains<N>,
+    i: usize,
+    k: &ProofConstants,
+    premise: &DisturbanceBounds,
+    x: &Experiment<N>,
+    o: &SynthOptions,
+) -> Option<CoordinateResult> {
+    let o_ex = &EXPONENT_GRID;
+    let mut ex = [
+        (t.observer.eta[i], t.observer.gamma[i]),
+        (t.reaching.v1[i], t.reaching.v2[i]),
+        (t.surface.b1[i], t.surface.g1[i]),
+    ];
+    let run = |ex: [(f64, f64); 3]| solve_carriers(&problem(t, i, ex, k, premise, x, o));
+    let mut best = run(ex);
+    if o.search_exponents {
+        for phase in 0..3 {
+            let options = [o_ex.observer, o_ex.reaching, o_ex.surface][phase];
+            for &choice in options {
+                if choice == ex[phase] {
+                    continue;
+                }
+                let mut trial = ex;
+                trial[phase] = choice;
+                if let Some(r) = run(trial) {
+                    if best.as_ref().is_none_or(|b| r.0.effort < b.0.effort) {
+                        best = Some(r);
+                        ex = trial;
+                    }
+                }
+            }
+        }
+    }
+    best.map(|(solved, carrier)| CoordinateResult {
+        index: i,
+        name: x.coordinates[i].clone(),
+        solved,
+        carrier,
+        exponents: ex,
+    })
+}
+
+/// Every coordinate for constants `k` (in parallel); `None` if one is infeasible.
+fn solve_all<const N: usize>(
+    t: &PaperGains<N>,
+    k: &ProofConstants,
+    premise: &DisturbanceBounds,
+    x: &Experiment<N>,
+    o: &SynthOptions,
+) -> Option<Vec<CoordinateResult>> {
+    (0..N)
+        .into_par_iter()
+        .map(|i| solve_coordinate(t, i, k, premise, x, o))
+        .collect::<Option<Vec<_>>>()
+}
+
+/// [`solve_all`] with each coordinate's exponents fixed to `fixed`'s.
+fn resolve_all<const N: usize>(
+    t: &PaperGains<N>,
+    k: &ProofConstants,
+    premise: &DisturbanceBounds,
+    x: &Experiment<N>,
+    o: &SynthOptions,
+    fixed: &[CoordinateResult],
+) -> Option<Vec<CoordinateResult>> {
+    fixed
+        .par_iter()
+        .map(|c| {
+            let (solved, carrier) =
+                solve_carriers(&problem(t, c.index, c.exponents, k, premise, x, o))?;
+            Some(CoordinateResult {
+                solved,
+                carrier,
+                ..c.clone()
+            })
+        })
+        .collect::<Option<Vec<_>>>()
+}
+
+fn effort(r: &[CoordinateResult]) -> f64 {
+    r.iter().map(|c| c.solved.effort).sum()
+}
+
+/// The best constants and gains for premise `premise` (module docs, step 3).
+fn solve_with_constants<const N: usize>(
+    t: &PaperGains<N>,
+    premise: &DisturbanceBounds,
+    x: &Experiment<N>,
+    o: &SynthOptions,
+) -> Option<(ProofConstants, Vec<CoordinateResult>)> {
+    let mut k = o.constants;
+    let mut best = solve_all(t, &k, premise, x, o).map(|r| (k, r));
+    if !o.search_constants {
+        return best;
+    }
+    let fixed = best.as_ref()?.1.clone();
+    for which in 0..3 {
+        for &v in &CONSTANT_GRID {
+            let mut trial = k;
+            match which {
+                0 => trial.gamma0 = v,
+                1 => trial.rho_v = v,
+                _ => trial.eta_s = v,
+            }
+            if trial == k {
+                continue;
+            }
+            if let Some(r) = resolve_all(t, &trial, premise, x, o, &fixed) {
+                if best.as_ref().is_none_or(|b| effort(&r) < effort(&b.1)) {
+                    best = Some((trial, r));
+                    k = trial;
+                }
+            }
+        }
+    }
+    best
+}
+
+/// The gain set of per-coordinate results `r` on template `t`.
+fn assemble<const N: usize>(t: &PaperGains<N>, r: &[CoordinateResult]) -> PaperGains<N> {
+    let mut g = *t;
+    for c in r {
+        let i = c.index;
+        (g.observer.eta[i], g.observer.gamma[i]) = c.exponents[0];
+        (g.reaching.v1[i], g.reaching.v2[i]) = c.exponents[1];
+        (g.surface.b1[i], g.surface.g1[i]) = c.exponents[2];
+        for (j, (sec, key)) in GAINS.iter().enumerate() {
+            let idx = gains_file::field_index(sec, key).expect("decision gain");
+            let mut v = gains_file::field(&g, idx);
+            v[i] = c.solved.gains[j];
+            gains_file::set_field(&mut g, idx, v);
+        }
+    }
+    g
+}
+
+/// `max(a, b)` per coordinate.
+fn raise(a: &DisturbanceBounds, b: &DisturbanceBounds) -> DisturbanceBounds {
+    let m = |x: &[f64], y: &[f64]| x.iter().zip(y).map(|(x, y)| x.max(*y)).collect();
+    DisturbanceBounds {
+        t_max: m(&a.t_max, &b.t_max),
+        t_rate_max: m(&a.t_rate_max, &b.t_rate_max),
+        t_jump: m(&a.t_jump, &b.t_jump),
+    }
+}
+
+/// The a-priori premise of gains `g` under constants `k`.
+fn estimate<G: GeneratedModel<N>, const N: usize>(
+    x: &Experiment<N>,
+    g: &PaperGains<N>,
+    k: &ProofConstants,
+) -> DisturbanceBounds {
+    let b = bounds::bounds(g, k);
+    let window = (0..N)
+        .map(|i| b.observer.tightest[i] + b.reaching.tightest[i])
+        .fold(0.0, f64::max);
+    let settle = b
+        .settling_of(bounds::Variant::Tightest)
+        .into_iter()
+        .fold(0.0, f64::max);
+    let t_end = x
+        .scenario
+        .duration
+        .min(2.0 * (window + settle) + 1.0)
+        .max(window);
+    premise::estimate(&G::specialized(), x, g, window, t_end).bounds
+}
+
+/// Synthesises gains for experiment `x` on model `G` from template `template` (module
+/// docs). `work` is where the candidate gain file is written for its certificate.
+pub fn synthesize<G: GeneratedModel<N>, const N: usize>(
+    x: &Experiment<N>,
+    template: &PaperGains<N>,
+    o: &SynthOptions,
+    work: &Path,
+    observer: &dyn certify::SweepObserver,
+) -> Result<Synthesis<N>, SynthError> {
+    let started = std::time::Instant::now();
+    let Some(budget) = x.requirement.budget else {
+        return Err(SynthError::Option(
+            "a settling budget is required (--budget or requirement.budget)".into(),
+        ));
+    };
+    validate(o)?;
+    let mut t = *template;
+    let notes = prepare_template(&mut t, &x.requirement.accuracy);
+    let mut premise = estimate::<G, N>(x, &t, &o.constants);
+    let mut source = "estimated for the template".to_string();
+    let mut rounds = Vec::new();
+    let mut a_priori = 0;
+    let mut last: Option<(ProofConstants, Vec<CoordinateResult>)> = None;
+    let mut peaks: Option<Vec<f64>> = None;
+    for _ in 0..o.rounds.max(1) {
+        let Some((k, r)) = solve_with_constants(&t, &premise, x, o) else {
+            rounds.push(Round {
+                premise: premise.clone(),
+                source: source.clone(),
+                constants: o.constants,
+                effort: None,
+                certificate_failures: vec![],
+            });
+            break;
+        };
+        let g = assemble(&t, &r);
+        let mut round = Round {
+            premise: premise.clone(),
+            source: source.clone(),
+            constants: k,
+            effort: Some(effort(&r)),
+            certificate_failures: vec![],
+        };
+        // The premise of the new gains, a priori: if it grew by more than
+        // ESTIMATE_TOLERANCE, synthesise again (at most ESTIMATE_ROUNDS times); smaller
+        // changes are left to the certificate, which measures the premise itself.
+        if a_priori < ESTIMATE_ROUNDS {
+            let est = estimate::<G, N>(x, &g, &k);
+            let grew = |e: &[f64], p: &[f64]| {
+                e.iter()
+                    .zip(p)
+                    .any(|(e, p)| *e > p * (1.0 + ESTIMATE_TOLERANCE))
+            };
+            if grew(&est.t_rate_max, &premise.t_rate_max) || grew(&est.t_jump, &premise.t_jump) {
+                premise = raise(&premise, &est);
+                source = "estimated for the previous round's gains".into();
+                rounds.push(round);
+                last = Some((k, r));
+                a_priori += 1;
+                continue;
+            }
+        }
+        let file = GainFile {
+            gains: g,
+            constants: Some(k),
+            premise: Some(premise.clone()),
+            requirement: Some(RequirementRecord {
+                budget: Some(budget),
+                accuracy: Some(x.requirement.accuracy.clone()),
+                torque_limit: x.requirement.torque_limit.clone(),
+            }),
+        };
+        if o.samples == 0 {
+            rounds.push(round);
+            return Ok(done(Some(file), r, rounds, None, None, notes, started));
+        }
+        std::fs::write(
+            work,
+            gains_file::file_to_toml(&file, &header(x, &r, o, &premise, &source)),
+        )
+        .map_err(|source| certify::CertifyError::Io {
+            path: work.display().to_string(),
+            source,
+        })?;
+        let sweep = SweepOptions {
+            samples: o.samples,
+            seed: o.seed,
+            ..SweepOptions::default()
+        };
+        let cert = certify::certify_model::<G, N>(
+            &x.scenario,
+            &x.file,
+            work,
+            &sweep,
+            &CheckOptions::default(),
+            observer,
+        )?;
+        if cert.ok {
+            rounds.push(round);
+            return Ok(done(
+                Some(file),
+                r,
+                rounds,
+                Some(cert),
+                None,
+                notes,
+                started,
+            ));
+        }
+        round.certificate_failures = cert.failures.clone();
+        rounds.push(round);
+        let margin = |v: &[f64]| v.iter().map(|v| v * MEASURED_MARGIN).collect();
+        let measured = DisturbanceBounds {
+            t_max: margin(&cert.measured.sup_t),
+            t_rate_max: margin(&cert.measured.sup_t_rate),
+            t_jump: margin(&cert.measured.t_jump),
+        };
+        premise = raise(&premise, &measured);
+        source = format!("raised to the certificate's measured maxima x {MEASURED_MARGIN}");
+        if let Some(lim) = &x.requirement.torque_limit {
+            if cert
+                .measured
+                .max_abs_torque
+                .iter()
+                .zip(lim)
+                .any(|(m, l)| m > l)
+            {
+                // More premise rounds do not lower the peak torque: stop and report it.
+                peaks = Some(cert.measured.max_abs_torque.clone());
+                last = Some((k, r));
+                break;
+            }
+        }
+        last = Some((k, r));
+    }
+    // The closest budget only where the program itself failed (not the certificate).
+    let infeasible = rounds.last().is_some_and(|r| r.effort.is_none());
+    let closest = if infeasible {
+        closest_budget(&t, &premise, x, o, budget)
+    } else {
+        None
+    };
+    let r = last.map(|l| l.1).unwrap_or_default();
+    let mut s = done(None, r, rounds, None, closest, notes, started);
+    s.closest_torque_limit = peaks;
+    Ok(s)
+}
+
+fn done<const N: usize>(
+    file: Option<GainFile<N>>,
+    r: Vec<CoordinateResult>,
+    rounds: Vec<Round>,
+    certificate: Option<Certificate>,
+    closest_budget: Option<f64>,
+    notes: Vec<String>,
+    started: std::time::Instant,
+) -> Synthesis<N> {
+    Synthesis {
+        file,
+        coordinates: r,
+        rounds,
+        certificate,
+        closest_budget,
+        closest_torque_limit: None,
+        notes,
+        seconds: started.elapsed().as_secs_f64(),
+    }
+}
+
+/// The smallest budget (doubling, then bisection to 2 %) that the program meets with the
+/// last premise, if any up to 1000 times the requested one.
+fn closest_budget<const N: usize>(
+    t: &PaperGains<N>,
+    premise: &DisturbanceBounds,
+    x: &Experiment<N>,
+    o: &SynthOptions,
+    budget: f64,
+) -> Option<f64> {
+    let fast = SynthOptions {
+        search_exponents: false,
+        search_constants: false,
+        ..o.clone()
+    };
+    let feasible = |b: f64| {
+        let mut y = x.clone();
+        y.requirement.budget = Some(b);
+        solve_all(t, &fast.constants, premise, &y, &fast).is_some()
+    };
+    let mut hi = budget;
+    while !feasible(hi) {
+        hi *= 2.0;
+        if hi > 1000.0 * budget {
+            return None;
+        }
+    }
+    let mut lo = hi / 2.0;
+    while hi / lo > 1.02 {
+        let mid = (lo * hi).sqrt();
+        if feasible(mid) {
+            hi = mid
+        } else {
+            lo = mid
+        }
+    }
+    Some(hi)
+}
+
+fn validate(o: &SynthOptions) -> Result<(), SynthError> {
+    let [lo, hi] = o.gain_box;
+    if !(lo > 0.0 && hi > lo && hi.is_finite()) {
+        return Err(SynthError::Option(format!(
+            "gain box [{lo}, {hi}]: need 0 < min < max < inf"
+        )));
+    }
+    if o.weights.iter().any(|w| !(w.is_finite() && *w >= 0.0))
+        || o.weights.iter().all(|w| *w == 0.0)
+    {
+        return Err(SynthError::Option(
+            "weights must be finite, >= 0 and not all 0".into(),
+        ));
+    }
+    if let Some(c) = o.constants.checks().into_iter().find(|c| !c.ok) {
+        return Err(SynthError::Option(format!(
+            "{} = {}: {}",
+            c.name, c.value, c.requirement
+        )));
+    }
+    Ok(())
+}
+
+/// [`synthesize`] for the generated model `sc.model` with the default template (Table 2
+/// or `template`); writes the gain file to `out` and its certificate to `certificate` when
+/// it passes.
+pub fn synthesize_file(
+    sc: &Scenario,
+    label: &str,
+    template: Option<&Path>,
+    o: &SynthOptions,
+    out: Option<&Path>,
+    observer: &dyn certify::SweepObserver,
+) -> Result<serde_json::Value, SynthError> {
+    let r = fxt_generated::with_model!(sc.model.as_str(), m => synthesize_and_write::<m::Generated, { m::DOF }>(sc, label, template, o, out, observer));
+    r.ok_or_else(|| {
+        SynthError::Check(CheckError::UnknownModel(
+            sc.model.clone(),
+            fxt_proof::check::model_names(),
+        ))
+    })?
+}
+
+/// [`synthesize_file`] for model `G`.
+pub fn synthesize_and_write<G: GeneratedModel<N>, const N: usize>(
+    sc: &Scenario,
+    label: &str,
+    template: Option<&Path>,
+    o: &SynthOptions,
+    out: Option<&Path>,
+    observer: &dyn certify::SweepObserver,
+) -> Result<serde_json::Value, SynthError> {
+    let x = Experiment::<N>::new::<G>(sc, label).map_err(CheckError::from)?;
+    let t = match template {
+        Some(p) => gains_file::load::<N>(p, G::NAME).map_err(CheckError::from)?,
+        None => fxt_sim::scenario::default_gains::<N>(),
+    };
+    // Candidates are written next to `out` (or into the temporary folder) and certified
+    // there; a passing one is renamed to `out`, so the certificate names the file it
+    // certified and its SHA-256 matches.
+    let work: PathBuf = out
+        .map(|p| p.with_extension("candidate.toml"))
+        .unwrap_or_else(|| {
+            std::env::temp_dir().join(format!("fxt-synth-{}.toml", std::process::id()))
+        });
+    let mut s = synthesize::<G, N>(&x, &t, o, &work, observer)?;
+    let mut written = Vec::new();
+    match (&s.file, out) {
+        (Some(f), Some(out)) => {
+            let io = |source| certify::CertifyError::Io {
+                path: out.display().to_string(),
+                source,
+            };
+            if s.certificate.is_some() {
+                certify::replace_with(&work, out).map_err(io)?;
+            } else {
+                let last = s.rounds.last().map(|r| r.source.as_str()).unwrap_or("");
+                let premise = f.premise.clone().unwrap_or(DisturbanceBounds {
+                    t_max: vec![],
+                    t_rate_max: vec![],
+                    t_jump: vec![],
+                });
+                std::fs::write(
+                    out,
+                    gains_file::file_to_toml(f, &header(&x, &s.coordinates, o, &premise, last)),
+                )
+                .map_err(io)?;
+            }
+            written.push(out.display().to_string());
+            if let Some(c) = &mut s.certificate {
+                c.gains_file = out.display().to_string();
+                let cp = out.with_extension("certificate.json");
+                certify::write_atomic(&cp, c)?;
+                written.push(cp.display().to_string());
+            }
+        }
+        _ => {
+            let _ = std::fs::remove_file(&work);
+        }
+    }
+    Ok(serde_json::json!({
+        "ok": s.file.is_some(),
+        "model": G::NAME,
+        "requirement": x.requirement,
+        "options": o,
+        "synthesis": s,
+        "gains": s.file.as_ref().map(|f| decision_table(&f.gains)),
+        "constants": s.file.as_ref().and_then(|f| f.constants),
+        "premise": s.file.as_ref().and_then(|f| f.premise.clone()),
+        "certificate": s.certificate.as_ref().map(|c| serde_json::json!({
+            "ok": c.ok, "samples": c.runs.len(), "measured": c.measured, "phase_bounds": c.phase_bounds, "bound_to_measured": c.bound_to_measured,
+        })),
+        "written": written,
+    }))
+}
+
+/// `section.key → values` of every gain the synthesis sets.
+fn decision_table<const N: usize>(g: &PaperGains<N>) -> serde_json::Value {
+    let mut m = serde_json::Map::new();
+    for (sec, key) in GAINS.iter().chain(&[
+        ("observer", "eta"),
+        ("observer", "gamma"),
+        ("reaching", "v1"),
+        ("reaching", "v2"),
+        ("surface", "b1"),
+        ("surface", "g1"),
+        ("surface", "B1"),
+        ("surface", "omega_e"),
+    ]) {
+        let idx = gains_file::field_index(sec, key).expect("known key");
+        m.insert(
+            format!("{sec}.{key}"),
+            serde_json::json!(gains_file::field(g, idx).to_vec()),
+        );
+    }
+    serde_json::Value::Object(m)
+}
+
+fn header<const N: usize>(
+    x: &Experiment<N>,
+    coordinates: &[CoordinateResult],
+    o: &SynthOptions,
+    premise: &DisturbanceBounds,
+    source: &str,
+) -> Vec<String> {
+    let cmd: Vec<String> = std::env::args().collect();
+    let mut h = vec![
+        format!("Synthesized by: {}", cmd.join(" ")),
+        format!(
+            "Requirement: budget {:?} s, accuracy {:?}, torque limit {:?}; scenario {}",
+            x.requirement.budget, x.requirement.accuracy, x.requirement.torque_limit, x.file
+        ),
+        format!("Effort weights {:?} on {:?}", o.weights, GAINS.map(|g| g.1)),
+    ];
+    h.push(format!(
+        "Premise ({source}): rate of T <= {:?}, jump <= {:?}",
+        premise.t_rate_max, premise.t_jump
+    ));
+    for c in coordinates {
+        h.push(format!(
+            "coordinate {} ({}): settling bound {:.4} s, region {:.3e}, reaching region carried by {:?}, exponents {:?}",
+            c.index, c.name, c.solved.settling, c.solved.region, c.carrier, c.exponents
+        ));
+    }
+    h.push(
+        "Certified by the certificate file next to this one (verify certify re-runs it).".into(),
+    );
+    h
+}
