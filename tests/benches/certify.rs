@@ -61,6 +61,8 @@ fn bench_sweep<G: fxt_control::GeneratedModel<N>, const N: usize>(
     cases: &[(&str, Scenario, SweepOptions)],
     gains: &Path,
 ) {
+    let source = fxt_verify::source::Source::File(gains.to_path_buf());
+    let gains = fxt_verify::gains_file::load_source::<N>(&source, G::NAME).expect("gain file");
     let mut g = c.benchmark_group(group);
     g.sample_size(10).warm_up_time(Duration::from_secs(1));
     for (name, sc, o) in cases {
@@ -71,7 +73,7 @@ fn bench_sweep<G: fxt_control::GeneratedModel<N>, const N: usize>(
                 let c = certify_model::<G, N>(
                     sc,
                     group,
-                    gains,
+                    &gains,
                     o,
                     &CheckOptions::default(),
                     &fxt_verify::certify::Silent,

@@ -4,9 +4,36 @@
 //! disturbance than they were synthesised for), the guarantee, and atomic writes.
 
 use fxt_verify::certify::{self, SweepOptions};
-use fxt_verify::check::{self, CheckOptions};
+use fxt_verify::check::CheckOptions;
 use fxt_verify::scenario::{Experiment, Scenario};
 use std::path::PathBuf;
+
+/// The paper robot's default scenario with `sets` (as `--model paper_robot --set …`).
+fn paper_scenario(sets: &[String]) -> (fxt_verify::scenario::Scenario, String) {
+    let r = fxt_verify::request::ScenarioRequest {
+        model: Some("paper_robot".into()),
+        patch: fxt_verify::request::ScenarioPatch {
+            sets: sets.to_vec(),
+            ..Default::default()
+        },
+        ..Default::default()
+    }
+    .resolve()
+    .unwrap();
+    (r.scenario, r.label)
+}
+
+/// `verify certify` on a gain file, without a progress bar.
+fn certify_file(
+    sc: &fxt_verify::scenario::Scenario,
+    label: &str,
+    gains: &std::path::Path,
+    o: &SweepOptions,
+    co: &CheckOptions,
+) -> Result<certify::Certificate, certify::CertifyError> {
+    let gains = fxt_verify::source::Source::File(gains.to_path_buf());
+    certify::certify(sc, label, &gains, o, co, &certify::Silent)
+}
 
 fn table2() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("gains/paper_table2.toml")
@@ -21,14 +48,14 @@ fn quick_scenario() -> (Scenario, String) {
         "requirement.accuracy=1e-3",
     ]
     .map(String::from);
-    check::scenario_for(Some("paper_robot"), None, &sets).unwrap()
+    paper_scenario(&sets)
 }
 
 /// The main job's requirement on the default scenario (RK4 at its dt = 1e-4: the
 /// synthesized gains' corner runs need it), for certificates with the bound's horizon.
 fn scenario_3s() -> (Scenario, String) {
     let sets = ["requirement.budget=3.0", "requirement.accuracy=1e-3"].map(String::from);
-    check::scenario_for(Some("paper_robot"), None, &sets).unwrap()
+    paper_scenario(&sets)
 }
 
 /// 4 runs of the scenario's 4 s (not the bound's horizon: Table 2's bound is 38 s).
@@ -108,15 +135,7 @@ fn samples_are_deterministic_and_cover_the_classes() {
 fn table2_certificate_fails_and_shards_merge() {
     let (sc, label) = quick_scenario();
     let o = CheckOptions::default();
-    let whole = certify::certify(
-        &sc,
-        &label,
-        &table2(),
-        &quick(),
-        &o,
-        &fxt_verify::certify::Silent,
-    )
-    .unwrap();
+    let whole = certify_file(&sc, &label, &table2(), &quick(), &o).unwrap();
     assert!(
         !whole.ok,
         "Table 2 violates B1 < 2(g2−1)/π and misses 1e-3 within 3 s"
@@ -154,15 +173,7 @@ fn table2_certificate_fails_and_shards_merge() {
             shard: (i, 2),
             ..quick()
         };
-        let c = certify::certify(
-            &sc,
-            &label,
-            &table2(),
-            &sweep,
-            &o,
-            &fxt_verify::certify::Silent,
-        )
-        .unwrap();
+        let c = certify_file(&sc, &label, &table2(), &sweep, &o).unwrap();
         assert_eq!(c.runs.len(), 2);
         let f = dir.join(format!("shard{i}.json"));
         certify::write_atomic(&f, &c).unwrap();
@@ -201,15 +212,7 @@ fn a_premise_below_the_runs_fails_as_the_premise_not_as_a_bound() {
         ..CheckOptions::default()
     };
     let gains = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("gains/synthesized_3s.toml");
-    let c = certify::certify(
-        &sc,
-        &label,
-        &gains,
-        &quick(),
-        &tiny,
-        &fxt_verify::certify::Silent,
-    )
-    .unwrap();
+    let c = certify_file(&sc, &label, &gains, &quick(), &tiny).unwrap();
     assert!(!c.assumptions_hold && !c.assumptions.hold);
     // The options are recorded, so shards merge into the same verdict (a merge with the
     // gain file's premise would pass the premise).
@@ -221,15 +224,7 @@ fn a_premise_below_the_runs_fails_as_the_premise_not_as_a_bound() {
                 shard: (i, 2),
                 ..quick()
             };
-            let s = certify::certify(
-                &sc,
-                &label,
-                &gains,
-                &sweep,
-                &tiny,
-                &fxt_verify::certify::Silent,
-            )
-            .unwrap();
+            let s = certify_file(&sc, &label, &gains, &sweep, &tiny).unwrap();
             let f = dir.join(format!("shard{i}.json"));
             certify::write_atomic(&f, &s).unwrap();
             f
@@ -248,15 +243,7 @@ fn a_premise_below_the_runs_fails_as_the_premise_not_as_a_bound() {
         c.failures
     );
     // Table 2's window starts after the 4 s runs end: that is a failure of its own.
-    let c = certify::certify(
-        &sc,
-        &label,
-        &table2(),
-        &quick(),
-        &tiny,
-        &fxt_verify::certify::Silent,
-    )
-    .unwrap();
+    let c = certify_file(&sc, &label, &table2(), &quick(), &tiny).unwrap();
     assert!(
         c.failures.iter().any(|f| f.contains("end before")),
         "{:?}",
@@ -278,15 +265,7 @@ fn gains_under_gained_for_the_disturbance_fail_their_premise() {
         samples: 4,
         ..SweepOptions::default()
     };
-    let c = certify::certify(
-        &sc,
-        &label,
-        &gains,
-        &sweep,
-        &CheckOptions::default(),
-        &fxt_verify::certify::Silent,
-    )
-    .unwrap();
+    let c = certify_file(&sc, &label, &gains, &sweep, &CheckOptions::default()).unwrap();
     assert!(!c.ok && !c.assumptions_hold);
     assert!(
         c.assumptions.worst_ratio > 1.0,
@@ -303,15 +282,7 @@ fn gains_under_gained_for_the_disturbance_fail_their_premise() {
     );
     // The same gains under the disturbance they were synthesised for: the premise holds.
     let (sc, label) = scenario_3s();
-    let c = certify::certify(
-        &sc,
-        &label,
-        &gains,
-        &sweep,
-        &CheckOptions::default(),
-        &fxt_verify::certify::Silent,
-    )
-    .unwrap();
+    let c = certify_file(&sc, &label, &gains, &sweep, &CheckOptions::default()).unwrap();
     assert!(c.assumptions_hold, "{:?}", c.failures);
     assert!(c.assumptions.worst_ratio < 1.0);
 }
@@ -327,15 +298,7 @@ fn guarantee_counts_violating_runs_with_the_clopper_pearson_bound() {
         confidence: 0.9,
         ..SweepOptions::default()
     };
-    let c = certify::certify(
-        &sc,
-        &label,
-        &gains,
-        &sweep,
-        &o,
-        &fxt_verify::certify::Silent,
-    )
-    .unwrap();
+    let c = certify_file(&sc, &label, &gains, &sweep, &o).unwrap();
     assert!(c.ok, "{:?}", c.failures);
     let g = &c.guarantee;
     assert_eq!((g.samples, g.violations, g.confidence), (6, 0, 0.9));
@@ -344,15 +307,7 @@ fn guarantee_counts_violating_runs_with_the_clopper_pearson_bound() {
     // steady mean |e| exceeds 1e-3 (its bounds, about 38 s, are beyond the runs). The
     // violating samples are exactly those, and the bound is the one for k of n.
     let (quick_sc, quick_label) = quick_scenario();
-    let c = certify::certify(
-        &quick_sc,
-        &quick_label,
-        &table2(),
-        &quick(),
-        &o,
-        &fxt_verify::certify::Silent,
-    )
-    .unwrap();
+    let c = certify_file(&quick_sc, &quick_label, &table2(), &quick(), &o).unwrap();
     let expected: Vec<usize> = c
         .runs
         .iter()
@@ -376,7 +331,7 @@ fn guarantee_counts_violating_runs_with_the_clopper_pearson_bound() {
         certify::clopper_pearson_upper(expected.len(), 4, 0.95)
     );
     // --epsilon without enough samples is refused, with the count it needs.
-    let e = certify::certify(
+    let e = certify_file(
         &sc,
         &label,
         &gains,
@@ -386,7 +341,6 @@ fn guarantee_counts_violating_runs_with_the_clopper_pearson_bound() {
             ..SweepOptions::default()
         },
         &o,
-        &fxt_verify::certify::Silent,
     )
     .unwrap_err()
     .to_string();
@@ -401,55 +355,26 @@ fn bad_options_are_errors() {
         shard: (2, 2),
         ..quick()
     };
-    let e = certify::certify(
-        &sc,
-        &label,
-        &table2(),
-        &bad_shard,
-        &o,
-        &fxt_verify::certify::Silent,
-    )
-    .unwrap_err()
-    .to_string();
+    let e = certify_file(&sc, &label, &table2(), &bad_shard, &o)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("shard"), "{e}");
     let none = SweepOptions {
         samples: 0,
         ..quick()
     };
-    assert!(certify::certify(
-        &sc,
-        &label,
-        &table2(),
-        &none,
-        &o,
-        &fxt_verify::certify::Silent
-    )
-    .is_err());
+    assert!(certify_file(&sc, &label, &table2(), &none, &o).is_err());
     let mut other = sc.clone();
     other.controller.law = fxt_verify::scenario::LawKind::Ftc;
-    let e = certify::certify(
-        &other,
-        &label,
-        &table2(),
-        &quick(),
-        &o,
-        &fxt_verify::certify::Silent,
-    )
-    .unwrap_err()
-    .to_string();
+    let e = certify_file(&other, &label, &table2(), &quick(), &o)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("FASMDOB-NFTSMC"), "{e}");
     let mut nope = sc.clone();
     nope.model = "nope".into();
-    let e = certify::certify(
-        &nope,
-        &label,
-        &table2(),
-        &quick(),
-        &o,
-        &fxt_verify::certify::Silent,
-    )
-    .unwrap_err()
-    .to_string();
+    let e = certify_file(&nope, &label, &table2(), &quick(), &o)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("unknown model"), "{e}");
 }
 
@@ -533,24 +458,8 @@ fn a_far_too_coarse_settled_step_is_rolled_back() {
         shard,
         ..SweepOptions::default()
     };
-    let fine = certify::certify(
-        &sc,
-        &label,
-        &gains,
-        &with(None, (0, 1)),
-        &o,
-        &fxt_verify::certify::Silent,
-    )
-    .unwrap();
-    let coarse = certify::certify(
-        &sc,
-        &label,
-        &gains,
-        &with(Some(0.05), (0, 1)),
-        &o,
-        &fxt_verify::certify::Silent,
-    )
-    .unwrap();
+    let fine = certify_file(&sc, &label, &gains, &with(None, (0, 1)), &o).unwrap();
+    let coarse = certify_file(&sc, &label, &gains, &with(Some(0.05), (0, 1)), &o).unwrap();
     assert!(fine.ok, "{:?}", fine.failures);
     assert_eq!(
         (coarse.ok, coarse.failed_runs),
@@ -569,15 +478,7 @@ fn a_far_too_coarse_settled_step_is_rolled_back() {
     }
     let mut kept_coarse = 0;
     for shard in [(0, 2), (1, 2)] {
-        let part = certify::certify(
-            &sc,
-            &label,
-            &gains,
-            &with(Some(0.05), shard),
-            &o,
-            &fxt_verify::certify::Silent,
-        )
-        .unwrap();
+        let part = certify_file(&sc, &label, &gains, &with(Some(0.05), shard), &o).unwrap();
         assert!(part.integrator_check.is_none());
         assert_eq!(part.failed_runs, 0, "shard {shard:?}: {:?}", part.failures);
         for r in &part.runs {

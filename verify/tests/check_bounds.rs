@@ -8,6 +8,21 @@ use fxt_verify::check::{self, CheckOptions, CheckReport};
 use std::path::Path;
 use std::process::Command;
 
+/// The paper robot's default scenario with `sets` (as `--model paper_robot --set …`).
+fn paper_scenario(sets: &[String]) -> (fxt_verify::scenario::Scenario, String) {
+    let r = fxt_verify::request::ScenarioRequest {
+        model: Some("paper_robot".into()),
+        patch: fxt_verify::request::ScenarioPatch {
+            sets: sets.to_vec(),
+            ..Default::default()
+        },
+        ..Default::default()
+    }
+    .resolve()
+    .unwrap();
+    (r.scenario, r.label)
+}
+
 fn table2_path() -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("gains/paper_table2.toml")
 }
@@ -24,8 +39,14 @@ fn options() -> CheckOptions {
 
 fn check_table2(sets: &[&str], o: &CheckOptions) -> CheckReport {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    let (sc, label) = check::scenario_for(Some("paper_robot"), None, &sets).unwrap();
-    check::check_file(&sc, &label, &table2_path(), o).unwrap()
+    let (sc, label) = paper_scenario(&sets);
+    check::check(
+        &sc,
+        &label,
+        &fxt_verify::source::Source::File(table2_path().to_path_buf()),
+        o,
+    )
+    .unwrap()
 }
 
 #[test]

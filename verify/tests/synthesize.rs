@@ -9,6 +9,21 @@ use fxt_verify::synth::{self, program::GAINS, SynthOptions};
 use std::path::PathBuf;
 use std::process::Command;
 
+/// The paper robot's default scenario with `sets` (as `--model paper_robot --set …`).
+fn paper_scenario(sets: &[String]) -> (fxt_verify::scenario::Scenario, String) {
+    let r = fxt_verify::request::ScenarioRequest {
+        model: Some("paper_robot".into()),
+        patch: fxt_verify::request::ScenarioPatch {
+            sets: sets.to_vec(),
+            ..Default::default()
+        },
+        ..Default::default()
+    }
+    .resolve()
+    .unwrap();
+    (r.scenario, r.label)
+}
+
 type Model = fxt_generated::paper_robot::Generated;
 
 fn scenario(budget: f64) -> (Scenario, String) {
@@ -18,7 +33,7 @@ fn scenario(budget: f64) -> (Scenario, String) {
         "duration=4.0".into(),
         "simulation.dt=5e-4".into(),
     ];
-    check::scenario_for(Some("paper_robot"), None, &sets).unwrap()
+    paper_scenario(&sets)
 }
 
 fn tmp(name: &str) -> PathBuf {
@@ -63,7 +78,13 @@ fn synthesized_gains_meet_the_requirement_under_verify_check() {
         fxt_verify::gains_file::file_to_toml(&f, &["test".into()]),
     )
     .unwrap();
-    let r = check::check_file(&sc, &label, &work, &CheckOptions::default()).unwrap();
+    let r = check::check(
+        &sc,
+        &label,
+        &fxt_verify::source::Source::File(work.to_path_buf()),
+        &CheckOptions::default(),
+    )
+    .unwrap();
     assert!(r.ok, "{:?}", r.failures);
     assert_eq!(r.constants_source, "gain file");
     assert_eq!(r.premise.source, "gain file");

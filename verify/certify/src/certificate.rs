@@ -7,7 +7,6 @@ use fxt_proof::bounds::{Chain, DisturbanceBounds};
 use fxt_proof::check::CheckReport;
 use fxt_sim::scenario::Requirement;
 use serde::{Deserialize, Serialize};
-use std::path::Path;
 
 /// Maxima over the sweep, per coordinate.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -307,8 +306,8 @@ pub struct Identity<'a> {
     pub model: &'a str,
     /// Its SHA-256.
     pub model_sha256: String,
-    /// Gain file.
-    pub gains: &'a Path,
+    /// Gain file (its path as given, or its label).
+    pub gains: &'a str,
     /// Its SHA-256.
     pub gains_sha256: String,
     /// The scenario's label.
@@ -430,7 +429,7 @@ pub fn assemble(
         failures,
         model: id.model.into(),
         model_sha256: id.model_sha256,
-        gains_file: id.gains.display().to_string(),
+        gains_file: id.gains.to_string(),
         gains_sha256: id.gains_sha256,
         scenario: id.scenario.into(),
         scenario_toml: id.scenario_toml,

@@ -21,11 +21,13 @@
 pub mod certificate;
 pub mod guarantee;
 pub mod recheck;
+pub mod request;
 pub mod sweep;
 
 pub use certificate::{assemble, Certificate, Identity, Judge};
 pub use guarantee::{clopper_pearson_upper, samples_for, Guarantee};
 pub use recheck::IntegratorCheck;
+pub use request::{Shard, SweepRequest, DEFAULT_SAMPLES};
 pub use sweep::{
     horizon, probe_config, run_sample, sample, Horizon, RunResult, Sample, SweepOptions,
     CONFIDENCE, SETTLED_DT,
@@ -34,7 +36,11 @@ pub use sweep::{
 use fxt_control::GeneratedModel;
 use fxt_proof::check::{self, CheckError, CheckOptions};
 use fxt_sim::gains_file;
-use fxt_sim::scenario::{absolute, Experiment, LawKind, ObserverKind, Scenario};
+use fxt_sim::gains_file::GainFile;
+use fxt_sim::model::{ModelHandle, ModelVisitor};
+use fxt_sim::request::ScenarioRequest;
+use fxt_sim::scenario::{Experiment, LawKind, ObserverKind, Scenario};
+use fxt_sim::source::{Loaded, Source};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -75,15 +81,11 @@ impl From<fxt_sim::scenario::ScenarioError> for CertifyError {
 
 /// SHA-256 (hex) of a file's bytes.
 pub fn sha256_file(path: &Path) -> Result<String, CertifyError> {
-    use sha2::{Digest, Sha256};
     let bytes = std::fs::read(path).map_err(|source| CertifyError::Io {
         path: path.display().to_string(),
         source,
     })?;
-    Ok(Sha256::digest(&bytes)
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect())
+    Ok(fxt_sim::source::sha256_hex(&bytes))
 }
 
 fn validate(o: &SweepOptions) -> Result<(), CertifyError> {
@@ -110,13 +112,10 @@ fn validate(o: &SweepOptions) -> Result<(), CertifyError> {
     Ok(())
 }
 
-/// The scenario of a certificate for gain file `gains`: the gain file is the scenario's
-/// `gains.file`, and the controller the paper's FASMDOB-NFTSMC that the bounds are about.
-fn certificate_scenario(
-    sc: &Scenario,
-    label: &str,
-    gains: &Path,
-) -> Result<Scenario, CertifyError> {
+/// Checks that scenario `sc` is one a certificate can be about: the controller is the
+/// paper's FASMDOB-NFTSMC that the bounds are about, and every gain comes from the one
+/// gain file.
+fn check_certificate_scenario(sc: &Scenario, label: &str) -> Result<(), CertifyError> {
     let bad = |field: &str, value: String, message: &str| {
         CertifyError::from(fxt_sim::scenario::ScenarioError::Invalid {
             file: label.into(),
@@ -141,9 +140,7 @@ fn certificate_scenario(
             "a certificate is about one gain file: put every gain in it",
         ));
     }
-    let mut sc = sc.clone();
-    sc.gains.file = Some(absolute(gains));
-    Ok(sc)
+    Ok(())
 }
 
 /// A sweep set up: the experiment with the run length and settled step, the check report,
@@ -156,21 +153,21 @@ struct Prepared<const N: usize> {
     duration: f64,
 }
 
-/// Checks the gain file of certificate scenario `sc` (`gains.file` set) and sets the sweep
+/// Checks gain file `gains` (read once) on certificate scenario `sc` and sets the sweep
 /// up: runs last [`sweep::horizon`], the steady window starts at the budget or the
 /// settling bound, whichever is first.
 fn prepare<G: GeneratedModel<N>, const N: usize>(
     sc: &Scenario,
     label: &str,
-    gains: &Path,
+    gains: &Loaded<GainFile<N>>,
     o: &SweepOptions,
     co: &CheckOptions,
 ) -> Result<Prepared<N>, CertifyError> {
-    let f = gains_file::load_file::<N>(gains, G::NAME).map_err(CheckError::from)?;
+    let f = &gains.value;
     let mut sc = sc.clone();
-    check::merge_requirement(&mut sc, &f);
-    let mut x = Experiment::<N>::new::<G>(&sc, label)?;
-    let report = check::check_experiment::<G, N>(&x, &gains.display().to_string(), &f, co)?;
+    check::merge_requirement(&mut sc, f);
+    let mut x = Experiment::<N>::with_gains::<G>(&sc, label, &f.gains)?;
+    let report = check::check_experiment::<G, N>(&x, &gains.label, f, co)?;
     let bound = report
         .chain
         .settling_bounds()
@@ -197,20 +194,21 @@ fn prepare<G: GeneratedModel<N>, const N: usize>(
     })
 }
 
-/// Checks `gains` on scenario `sc` (`label`) for model `G` and runs this shard's samples
-/// (in parallel; a progress bar on a terminal); a whole sweep (not a shard) ends with the
-/// integrator check ([`recheck`]).
+/// Checks gain file `gains` (read once) on scenario `sc` (`label`) for model `G` and
+/// runs this shard's samples (in parallel, reporting to `observer`); a whole sweep (not a
+/// shard) ends with the integrator check ([`recheck`]). The certificate hashes the bytes
+/// that were parsed and run.
 pub fn certify_model<G: GeneratedModel<N>, const N: usize>(
     sc: &Scenario,
     label: &str,
-    gains: &Path,
+    gains: &Loaded<GainFile<N>>,
     o: &SweepOptions,
     co: &CheckOptions,
     observer: &dyn SweepObserver,
 ) -> Result<Certificate, CertifyError> {
     validate(o)?;
-    let sc = certificate_scenario(sc, label, gains)?;
-    let p = prepare::<G, N>(&sc, label, gains, o, co)?;
+    check_certificate_scenario(sc, label)?;
+    let p = prepare::<G, N>(sc, label, gains, o, co)?;
     let indices: Vec<usize> = (0..o.samples)
         .filter(|k| k % o.shard.1 == o.shard.0)
         .collect();
@@ -232,8 +230,8 @@ pub fn certify_model<G: GeneratedModel<N>, const N: usize>(
     let id = Identity {
         model: G::NAME,
         model_sha256: G::SOURCE_SHA256.into(),
-        gains,
-        gains_sha256: sha256_file(gains)?,
+        gains: &gains.label,
+        gains_sha256: gains.sha256.clone(),
         scenario: label,
         scenario_toml: stored.to_toml(),
         check_options: co.clone(),
@@ -269,17 +267,72 @@ pub struct Silent;
 
 impl SweepObserver for Silent {}
 
-/// [`certify_model`] for the generated model `sc.model`.
+/// `verify certify`: a gain set checked on a scenario, then confirmed by a sweep.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CertifyRequest {
+    /// The scenario and its model.
+    pub scenario: ScenarioRequest,
+    /// The gain file.
+    pub gains: Source,
+    /// Proof constants and premise bounds.
+    pub check: CheckOptions,
+    /// The sweep.
+    pub sweep: SweepRequest,
+}
+
+impl CertifyRequest {
+    /// Resolves the request, reads the gain file once and runs the sweep, reporting to
+    /// `observer`.
+    pub fn run(&self, observer: &dyn SweepObserver) -> Result<Certificate, CertifyError> {
+        let o = self.sweep.options()?;
+        let r = self.scenario.resolve().map_err(CheckError::from)?;
+        certify(
+            &r.scenario,
+            &r.label,
+            &self.gains,
+            &o,
+            &self.check,
+            observer,
+        )
+    }
+}
+
+/// Certifies gain file `gains` on scenario `sc` (`label`) for the model it names:
+/// [`certify_model`] for that model, the gain file read once.
 pub fn certify(
     sc: &Scenario,
     label: &str,
-    gains: &Path,
+    gains: &Source,
     o: &SweepOptions,
     co: &CheckOptions,
     observer: &dyn SweepObserver,
 ) -> Result<Certificate, CertifyError> {
-    fxt_generated::with_model!(sc.model.as_str(), m => certify_model::<m::Generated, { m::DOF }>(sc, label, gains, o, co, observer))
-        .ok_or_else(|| CheckError::UnknownModel(sc.model.clone(), check::model_names()))?
+    let model = ModelHandle::resolve(&sc.model).map_err(CheckError::from)?;
+    model.dispatch(CertifyOn {
+        sc,
+        label,
+        gains,
+        o,
+        co,
+        observer,
+    })
+}
+
+struct CertifyOn<'a> {
+    sc: &'a Scenario,
+    label: &'a str,
+    gains: &'a Source,
+    o: &'a SweepOptions,
+    co: &'a CheckOptions,
+    observer: &'a dyn SweepObserver,
+}
+
+impl ModelVisitor for CertifyOn<'_> {
+    type Output = Result<Certificate, CertifyError>;
+    fn visit<G: GeneratedModel<N>, const N: usize>(self) -> Self::Output {
+        let f = gains_file::load_source::<N>(self.gains, G::NAME).map_err(CheckError::from)?;
+        certify_model::<G, N>(self.sc, self.label, &f, self.o, self.co, self.observer)
+    }
 }
 
 /// Writes `value` as pretty JSON to `path` atomically (temporary file, then rename).
@@ -377,30 +430,62 @@ pub fn merge(paths: &[PathBuf]) -> Result<Certificate, CertifyError> {
             sweep.samples
         )));
     }
-    let gains = Path::new(&first.gains_file);
-    let gains_sha256 = sha256_file(gains)?;
-    if gains_sha256 != first.gains_sha256 {
-        return Err(CertifyError::Shard {
-            path: first.gains_file.clone(),
-            message: "the gain file changed since the shards were computed".into(),
-        });
-    }
-    let mut sc = Scenario::from_toml_str(&first.scenario_toml, &first.scenario)?;
-    sc.gains.file = Some(absolute(gains));
-    let id = Identity {
-        model: &first.model,
-        model_sha256: first.model_sha256.clone(),
-        gains,
-        gains_sha256,
-        scenario: &first.scenario,
-        scenario_toml: first.scenario_toml.clone(),
-        check_options: first.check_options.clone(),
-    };
+    let gains = Source::File(PathBuf::from(&first.gains_file));
+    let sc = Scenario::from_toml_str(&first.scenario_toml, &first.scenario)?;
+    let model = ModelHandle::resolve(&sc.model).map_err(CheckError::from)?;
     runs.sort_by_key(|r| r.sample.index);
-    let merged = fxt_generated::with_model!(sc.model.as_str(), m => {
-        let p = prepare::<m::Generated, { m::DOF }>(&sc, &first.scenario, gains, &sweep, &first.check_options)?;
-        let check = recheck::recheck::<m::Generated, { m::DOF }>(&p.x, &p.probe, &sweep, &p.judge, &mut runs);
-        Ok::<_, CertifyError>(assemble(id, &sweep, &p.report, p.duration, runs, Some(check)))
-    });
-    merged.ok_or_else(|| CheckError::UnknownModel(sc.model.clone(), check::model_names()))?
+    model.dispatch(MergeOn {
+        first,
+        sc: &sc,
+        gains: &gains,
+        sweep: &sweep,
+        runs,
+    })
+}
+
+struct MergeOn<'a> {
+    first: &'a Certificate,
+    sc: &'a Scenario,
+    gains: &'a Source,
+    sweep: &'a SweepOptions,
+    runs: Vec<RunResult>,
+}
+
+impl ModelVisitor for MergeOn<'_> {
+    type Output = Result<Certificate, CertifyError>;
+    fn visit<G: GeneratedModel<N>, const N: usize>(mut self) -> Self::Output {
+        let first = self.first;
+        let f = gains_file::load_source::<N>(self.gains, G::NAME).map_err(CheckError::from)?;
+        if f.sha256 != first.gains_sha256 {
+            return Err(CertifyError::Shard {
+                path: first.gains_file.clone(),
+                message: "the gain file changed since the shards were computed".into(),
+            });
+        }
+        let p = prepare::<G, N>(
+            self.sc,
+            &first.scenario,
+            &f,
+            self.sweep,
+            &first.check_options,
+        )?;
+        let check = recheck::recheck::<G, N>(&p.x, &p.probe, self.sweep, &p.judge, &mut self.runs);
+        let id = Identity {
+            model: &first.model,
+            model_sha256: first.model_sha256.clone(),
+            gains: &first.gains_file,
+            gains_sha256: f.sha256.clone(),
+            scenario: &first.scenario,
+            scenario_toml: first.scenario_toml.clone(),
+            check_options: first.check_options.clone(),
+        };
+        Ok(assemble(
+            id,
+            self.sweep,
+            &p.report,
+            p.duration,
+            self.runs,
+            Some(check),
+        ))
+    }
 }

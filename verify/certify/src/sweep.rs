@@ -53,7 +53,7 @@ pub const SETTLED_DT: f64 = 1e-3;
 impl Default for SweepOptions {
     fn default() -> Self {
         Self {
-            samples: 64,
+            samples: crate::DEFAULT_SAMPLES,
             seed: 1,
             shard: (0, 1),
             horizon: Horizon::Bound,

@@ -34,10 +34,12 @@ use crate::premise::{self, PremiseEstimate};
 use fxt_control::paper::PaperGains;
 use fxt_control::{GainCheck, GeneratedModel, NftsmSurface, Severity};
 use fxt_sim::gains_file::{self, GainFile, GainFileError};
+use fxt_sim::model::{ModelHandle, ModelVisitor, UnknownModel};
+use fxt_sim::request::{RequestError, ScenarioRequest};
 use fxt_sim::scenario::{Experiment, Requirement, Scenario, ScenarioError};
+use fxt_sim::source::{Loaded, Source};
 use serde::Serialize;
 use std::fmt::Write as _;
-use std::path::Path;
 
 /// One checked condition.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -458,15 +460,15 @@ pub fn check_experiment<G: GeneratedModel<N>, const N: usize>(
 #[derive(Debug, thiserror::Error)]
 pub enum CheckError {
     /// No generated model of that name.
-    #[error("unknown model \"{0}\"; generated models: {1}")]
-    UnknownModel(String, String),
+    #[error(transparent)]
+    UnknownModel(#[from] UnknownModel),
     /// The gain file is bad (the run stops). Boxed: the error is large.
     #[error(transparent)]
     GainFile(Box<GainFileError>),
     /// The scenario is bad.
     #[error(transparent)]
     Scenario(Box<ScenarioError>),
-    /// A command-line value is out of range.
+    /// A request value is out of range.
     #[error("{0}")]
     Option(String),
 }
@@ -483,67 +485,48 @@ impl From<ScenarioError> for CheckError {
     }
 }
 
-/// Names of the generated models, comma-separated.
-pub fn model_names() -> String {
-    fxt_generated::MODELS
-        .iter()
-        .map(|m| m.name)
-        .collect::<Vec<_>>()
-        .join(", ")
-}
-
-/// The model a command runs on when neither a flag nor a scenario file names one.
-pub const DEFAULT_MODEL: &str = "paper_robot";
-
-/// The scenario a command runs on: `file` (with `--set` overrides `sets`) or the default
-/// scenario of `model` (else of [`DEFAULT_MODEL`]). Returns it with its label. A `model`
-/// that contradicts the file's own `model` is an error, never a silent replacement.
-pub fn scenario_for(
-    model: Option<&str>,
-    file: Option<&Path>,
-    sets: &[String],
-) -> Result<(Scenario, String), CheckError> {
-    let model_set = |m: &str| format!("model={}", toml::Value::String(m.to_string()));
-    match file {
-        Some(p) => {
-            let label = p.display().to_string();
-            let mut all = Vec::new();
-            if let Some(m) = model {
-                // An unreadable file is reported by the load below.
-                if let Ok(text) = std::fs::read_to_string(p) {
-                    model_agrees(&text, &label, m)?;
-                }
-                all.push(model_set(m));
-            }
-            all.extend(sets.iter().cloned());
-            Ok((Scenario::load_with(p, &all)?, label))
-        }
-        None => {
-            let model = model.unwrap_or(DEFAULT_MODEL);
-            let label = format!("(default scenario of {model})");
-            let mut all = vec![model_set(model)];
-            all.extend(sets.iter().cloned());
-            let mut sc = Scenario::from_toml_with("", &label, &all)?;
-            sc.name.get_or_insert_with(|| format!("{model}_default"));
-            Ok((sc, label))
+impl From<RequestError> for CheckError {
+    fn from(e: RequestError) -> Self {
+        match e {
+            RequestError::UnknownModel(e) => Self::UnknownModel(e),
+            RequestError::Scenario(e) => Self::Scenario(e),
+            RequestError::Option(m) => Self::Option(m),
         }
     }
 }
 
-/// `Err` when scenario text `text` (from `label`) has a `model` other than `model`. Text
-/// that does not parse passes: loading it reports why.
-pub fn model_agrees(text: &str, label: &str, model: &str) -> Result<(), CheckError> {
-    let table = text.parse::<toml::Table>().ok();
-    match table
-        .as_ref()
-        .and_then(|t| t.get("model"))
-        .and_then(|v| v.as_str())
-    {
-        Some(named) if named != model => Err(CheckError::Option(format!(
-            "--model {model} contradicts {label}, which has model = \"{named}\"; give one of them"
-        ))),
-        _ => Ok(()),
+impl CheckOptions {
+    /// The options a front end states: proof constants (`None`: the gain file's, else the
+    /// defaults; one given: the defaults for the others) and premise bounds. The
+    /// constants are range-checked here; the bounds when the model size is known.
+    pub fn new(
+        gamma0: Option<f64>,
+        rho_v: Option<f64>,
+        eta_s: Option<f64>,
+        premise: PremiseBounds,
+    ) -> Result<Self, CheckError> {
+        let constants = ProofConstants::overridden(gamma0, rho_v, eta_s).map_err(|c| {
+            CheckError::Option(format!("{} = {}: {}", c.name, c.value, c.requirement))
+        })?;
+        Ok(Self {
+            constants,
+            t_bound: premise.t_bound,
+            t_rate_bound: premise.t_rate_bound,
+            t_jump_bound: premise.t_jump_bound,
+        })
     }
+}
+
+/// Premise bounds stated by the user instead of the gain file's or the estimate: one
+/// value or one per coordinate each.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PremiseBounds {
+    /// `|T|` (Assumption 1).
+    pub t_bound: Option<Vec<f64>>,
+    /// The rate of `T` at the premise time scale (Assumption 2).
+    pub t_rate_bound: Option<Vec<f64>>,
+    /// The jump of `T` within one time-scale cell.
+    pub t_jump_bound: Option<Vec<f64>>,
 }
 
 /// The gain file's `[requirement]` fills what the scenario leaves unset.
@@ -565,29 +548,66 @@ pub fn merge_requirement<const N: usize>(sc: &mut Scenario, f: &GainFile<N>) {
     }
 }
 
-/// Loads gain file `path` for model `G` and checks it on scenario `sc` (`label`).
-pub fn check_model<G: GeneratedModel<N>, const N: usize>(
-    sc: &Scenario,
-    label: &str,
-    path: &Path,
-    o: &CheckOptions,
-) -> Result<CheckReport, CheckError> {
-    let f = gains_file::load_file::<N>(path, G::NAME)?;
-    let mut sc = sc.clone();
-    merge_requirement(&mut sc, &f);
-    let x = Experiment::<N>::new::<G>(&sc, label)?;
-    check_experiment::<G, N>(&x, &path.display().to_string(), &f, o)
+/// `verify check`: a gain set checked on a scenario.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CheckRequest {
+    /// The scenario and its model.
+    pub scenario: ScenarioRequest,
+    /// The gain file.
+    pub gains: Source,
+    /// Proof constants and premise bounds.
+    pub options: CheckOptions,
 }
 
-/// [`check_model`] for the generated model `sc.model`.
-pub fn check_file(
+impl CheckRequest {
+    /// Resolves the scenario, reads the gain file once and checks it.
+    pub fn run(&self) -> Result<CheckReport, CheckError> {
+        let r = self.scenario.resolve()?;
+        check(&r.scenario, &r.label, &self.gains, &self.options)
+    }
+}
+
+/// Checks gain file `gains` (read once) on scenario `sc` (`label`) for the model it names.
+pub fn check(
     sc: &Scenario,
     label: &str,
-    path: &Path,
+    gains: &Source,
     o: &CheckOptions,
 ) -> Result<CheckReport, CheckError> {
-    fxt_generated::with_model!(sc.model.as_str(), m => check_model::<m::Generated, { m::DOF }>(sc, label, path, o))
-        .ok_or_else(|| CheckError::UnknownModel(sc.model.clone(), model_names()))?
+    ModelHandle::resolve(&sc.model)?.dispatch(CheckOn {
+        sc,
+        label,
+        gains,
+        o,
+    })
+}
+
+struct CheckOn<'a> {
+    sc: &'a Scenario,
+    label: &'a str,
+    gains: &'a Source,
+    o: &'a CheckOptions,
+}
+
+impl ModelVisitor for CheckOn<'_> {
+    type Output = Result<CheckReport, CheckError>;
+    fn visit<G: GeneratedModel<N>, const N: usize>(self) -> Self::Output {
+        let f = gains_file::load_source::<N>(self.gains, G::NAME)?;
+        check_loaded::<G, N>(self.sc, self.label, &f, self.o)
+    }
+}
+
+/// Checks gain file `f` (read once) on scenario `sc` (`label`) for model `G`.
+pub fn check_loaded<G: GeneratedModel<N>, const N: usize>(
+    sc: &Scenario,
+    label: &str,
+    f: &Loaded<GainFile<N>>,
+    o: &CheckOptions,
+) -> Result<CheckReport, CheckError> {
+    let mut sc = sc.clone();
+    merge_requirement(&mut sc, &f.value);
+    let x = Experiment::<N>::with_gains::<G>(&sc, label, &f.value.gains)?;
+    check_experiment::<G, N>(&x, &f.label, &f.value, o)
 }
 
 /// The values of flag `name` for `n` coordinates: one value is repeated, `n` are kept,

@@ -48,6 +48,7 @@
 //! ```
 
 use crate::assumptions::{DisturbanceBounds, ProofConstants};
+use crate::source::{Loaded, Source};
 use fxt_control::paper::PaperGains;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -693,6 +694,19 @@ pub fn load_file<const N: usize>(path: &Path, model: &str) -> Result<GainFile<N>
         source,
     })?;
     parse_file(&text, &file, model)
+}
+
+/// Reads gain file `source` once and parses it for a model with `N` coordinates named
+/// `model`: the result keeps the text, its SHA-256 and its label with the parsed file.
+pub fn load_source<const N: usize>(
+    source: &Source,
+    model: &str,
+) -> Result<Loaded<GainFile<N>>, GainFileError> {
+    let read = source.read().map_err(|e| GainFileError::Read {
+        file: source.label(),
+        source: e,
+    })?;
+    read.parse(|text, label| parse_file(text, label, model))
 }
 
 /// `{:?}` of an `f64` is the shortest round-trip form and always has a `.` or an exponent

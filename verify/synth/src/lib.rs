@@ -38,7 +38,10 @@ use fxt_proof::bounds::{self, DisturbanceBounds, ProofConstants};
 use fxt_proof::check::{CheckError, CheckOptions};
 use fxt_proof::premise;
 use fxt_sim::gains_file::{self, GainFile, RequirementRecord};
+use fxt_sim::model::ModelVisitor;
+use fxt_sim::request::{ResolvedScenario, ScenarioRequest};
 use fxt_sim::scenario::{Experiment, Scenario};
+use fxt_sim::source::Source;
 use program::{Carrier, Problem, Solved, GAINS};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -109,7 +112,7 @@ impl Default for SynthOptions {
             search_exponents: true,
             search_constants: true,
             rounds: 6,
-            samples: 64,
+            samples: certify::DEFAULT_SAMPLES,
             seed: 1,
         }
     }
@@ -496,14 +499,17 @@ pub fn synthesize<G: GeneratedModel<N>, const N: usize>(
             rounds.push(round);
             return Ok(done(Some(file), r, rounds, None, None, notes, started));
         }
-        std::fs::write(
-            work,
-            gains_file::file_to_toml(&file, &header(x, &r, o, &premise, &source)),
-        )
-        .map_err(|source| certify::CertifyError::Io {
+        let text = gains_file::file_to_toml(&file, &header(x, &r, o, &premise, &source));
+        std::fs::write(work, &text).map_err(|source| certify::CertifyError::Io {
             path: work.display().to_string(),
             source,
         })?;
+        // Certified from the text just written, parsed once: the certificate hashes it.
+        let candidate = Source::Text {
+            label: work.display().to_string(),
+            text,
+        };
+        let loaded = gains_file::load_source::<N>(&candidate, G::NAME).map_err(CheckError::from)?;
         let sweep = SweepOptions {
             samples: o.samples,
             seed: o.seed,
@@ -512,7 +518,7 @@ pub fn synthesize<G: GeneratedModel<N>, const N: usize>(
         let cert = certify::certify_model::<G, N>(
             &x.scenario,
             &x.file,
-            work,
+            &loaded,
             &sweep,
             &CheckOptions::default(),
             observer,
@@ -650,40 +656,111 @@ fn validate(o: &SynthOptions) -> Result<(), SynthError> {
     Ok(())
 }
 
-/// [`synthesize`] for the generated model `sc.model` with the default template (Table 2
-/// or `template`); writes the gain file to `out` and its certificate to `certificate` when
-/// it passes.
-pub fn synthesize_file(
-    sc: &Scenario,
-    label: &str,
-    template: Option<&Path>,
-    o: &SynthOptions,
-    out: Option<&Path>,
-    observer: &dyn certify::SweepObserver,
-) -> Result<serde_json::Value, SynthError> {
-    let r = fxt_generated::with_model!(sc.model.as_str(), m => synthesize_and_write::<m::Generated, { m::DOF }>(sc, label, template, o, out, observer));
-    r.ok_or_else(|| {
-        SynthError::Check(CheckError::UnknownModel(
-            sc.model.clone(),
-            fxt_proof::check::model_names(),
-        ))
-    })?
+/// `verify synthesize`: gains for the scenario's requirement, confirmed by a certificate.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SynthRequest {
+    /// The scenario (its requirement: `budget`, `accuracy`, `torque_limit`) and model.
+    pub scenario: ScenarioRequest,
+    /// Template gain file for the gains the synthesis does not set (default: Table 2).
+    pub template: Option<Source>,
+    /// The synthesis settings.
+    pub options: SynthOptions,
+    /// Where to write the gain file (and its certificate next to it) if it passes.
+    pub out: Option<PathBuf>,
 }
 
-/// [`synthesize_file`] for model `G`.
+impl SynthRequest {
+    /// Resolves the request and synthesises, reporting the confirming sweep to `observer`;
+    /// returns the report `verify synthesize --json` prints.
+    pub fn run(
+        &self,
+        observer: &dyn certify::SweepObserver,
+    ) -> Result<serde_json::Value, SynthError> {
+        let r = self.scenario.resolve().map_err(CheckError::from)?;
+        r.model.dispatch(SynthOn {
+            r: &r,
+            q: self,
+            observer,
+        })
+    }
+}
+
+struct SynthOn<'a> {
+    r: &'a ResolvedScenario,
+    q: &'a SynthRequest,
+    observer: &'a dyn certify::SweepObserver,
+}
+
+impl ModelVisitor for SynthOn<'_> {
+    type Output = Result<serde_json::Value, SynthError>;
+    fn visit<G: GeneratedModel<N>, const N: usize>(self) -> Self::Output {
+        let template = match &self.q.template {
+            Some(t) => {
+                gains_file::load_source::<N>(t, G::NAME)
+                    .map_err(CheckError::from)?
+                    .value
+                    .gains
+            }
+            None => fxt_sim::scenario::default_gains::<N>(),
+        };
+        synthesize_and_write::<G, N>(
+            &self.r.scenario,
+            &self.r.label,
+            &template,
+            &self.q.options,
+            self.q.out.as_deref(),
+            self.observer,
+        )
+    }
+}
+
+/// The effort weights of `items` (`K4=2`, `K_s=0.1`; the other gains weigh 1).
+pub fn weights(items: &[(String, f64)]) -> Result<[f64; 9], SynthError> {
+    let mut w = [1.0; 9];
+    let keys: Vec<&str> = GAINS.iter().map(|(_, k)| *k).collect();
+    for (k, v) in items {
+        let j = keys
+            .iter()
+            .position(|key| *key == k.trim())
+            .ok_or_else(|| {
+                SynthError::Option(format!(
+                    "--weights: unknown gain `{k}`; decision gains: {}",
+                    keys.join(", ")
+                ))
+            })?;
+        w[j] = *v;
+    }
+    Ok(w)
+}
+
+/// `KEY=VALUE` items of `--weights` as (gain, weight).
+pub fn parse_weight_items(items: &[String]) -> Result<Vec<(String, f64)>, SynthError> {
+    items
+        .iter()
+        .filter(|s| !s.is_empty())
+        .map(|it| {
+            let (k, v) = it.split_once('=').ok_or_else(|| {
+                SynthError::Option(format!("--weights entry `{it}` is not KEY=VALUE"))
+            })?;
+            let v = v
+                .trim()
+                .parse()
+                .map_err(|_| SynthError::Option(format!("--weights: `{v}` is not a number")))?;
+            Ok((k.trim().to_string(), v))
+        })
+        .collect()
+}
+
+/// [`SynthRequest::run`] for model `G` from template gains `t`.
 pub fn synthesize_and_write<G: GeneratedModel<N>, const N: usize>(
     sc: &Scenario,
     label: &str,
-    template: Option<&Path>,
+    t: &PaperGains<N>,
     o: &SynthOptions,
     out: Option<&Path>,
     observer: &dyn certify::SweepObserver,
 ) -> Result<serde_json::Value, SynthError> {
     let x = Experiment::<N>::new::<G>(sc, label).map_err(CheckError::from)?;
-    let t = match template {
-        Some(p) => gains_file::load::<N>(p, G::NAME).map_err(CheckError::from)?,
-        None => fxt_sim::scenario::default_gains::<N>(),
-    };
     // Candidates are written next to `out` (or into the temporary folder) and certified
     // there; a passing one is renamed to `out`, so the certificate names the file it
     // certified and its SHA-256 matches.
@@ -692,7 +769,7 @@ pub fn synthesize_and_write<G: GeneratedModel<N>, const N: usize>(
         .unwrap_or_else(|| {
             std::env::temp_dir().join(format!("fxt-synth-{}.toml", std::process::id()))
         });
-    let mut s = synthesize::<G, N>(&x, &t, o, &work, observer)?;
+    let mut s = synthesize::<G, N>(&x, t, o, &work, observer)?;
     let mut written = Vec::new();
     match (&s.file, out) {
         (Some(f), Some(out)) => {

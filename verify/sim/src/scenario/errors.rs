@@ -91,6 +91,9 @@ pub enum RunError {
         #[source]
         source: Box<SimError>,
     },
+    /// The request could not be resolved (a model that contradicts the scenario's).
+    #[error(transparent)]
+    Request(Box<crate::request::RequestError>),
     /// Writing outputs failed.
     #[error("{path}: {message}")]
     Output {
@@ -99,6 +102,15 @@ pub enum RunError {
         /// What failed.
         message: String,
     },
+}
+
+impl From<crate::request::RequestError> for RunError {
+    fn from(e: crate::request::RequestError) -> Self {
+        match e {
+            crate::request::RequestError::Scenario(e) => RunError::Scenario(*e),
+            other => RunError::Request(Box::new(other)),
+        }
+    }
 }
 
 // ---------------------------------------------------------------------------------------

@@ -60,10 +60,9 @@ pub struct ResolvedGains<const N: usize> {
 }
 
 impl<const N: usize> ResolvedGains<N> {
-    /// Defaults with the scenario's overrides.
+    /// Defaults with the scenario's overrides; the paper's gains from its `gains.file`.
     pub fn resolve(sc: &Scenario, file: &str) -> Result<Self, ScenarioError> {
-        let g = &sc.gains;
-        let mut paper = match &g.file {
+        let paper = match &sc.gains.file {
             Some(path) => crate::gains_file::load::<N>(path, &sc.model).map_err(|source| {
                 ScenarioError::GainFile {
                     file: file.to_string(),
@@ -72,6 +71,17 @@ impl<const N: usize> ResolvedGains<N> {
             })?,
             None => default_gains::<N>(),
         };
+        Self::resolve_with(sc, file, paper)
+    }
+
+    /// [`Self::resolve`] with the paper's gains `paper` (a gain file loaded already) in
+    /// place of the scenario's `gains.file`.
+    pub fn resolve_with(
+        sc: &Scenario,
+        file: &str,
+        mut paper: PaperGains<N>,
+    ) -> Result<Self, ScenarioError> {
+        let g = &sc.gains;
         for (section, table) in [
             ("observer", &g.observer),
             ("surface", &g.surface),

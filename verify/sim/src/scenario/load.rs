@@ -49,16 +49,28 @@ impl Scenario {
 
     /// Parses TOML text with `key.path=value` overrides.
     pub fn from_toml_with(text: &str, file: &str, sets: &[String]) -> Result<Self, ScenarioError> {
-        if sets.is_empty() {
+        let patch = crate::request::ScenarioPatch {
+            sets: sets.to_vec(),
+            ..Default::default()
+        };
+        Self::from_toml_patched(text, file, &patch)
+    }
+
+    /// Parses TOML text with a patch applied to its table first, so that every patched
+    /// value is checked exactly like the file's own.
+    pub fn from_toml_patched(
+        text: &str,
+        file: &str,
+        patch: &crate::request::ScenarioPatch,
+    ) -> Result<Self, ScenarioError> {
+        if patch.is_empty() {
             return Self::from_toml_str(text, file);
         }
         let mut table: toml::Table = toml::from_str(text).map_err(|e| ScenarioError::Parse {
             file: file.to_string(),
             message: e.to_string().trim_end().to_string(),
         })?;
-        for s in sets {
-            apply_set(&mut table, s, file)?;
-        }
+        patch.apply(&mut table, file)?;
         let merged = toml::to_string(&table).map_err(|e| ScenarioError::Parse {
             file: file.to_string(),
             message: e.to_string(),
@@ -86,17 +98,8 @@ impl Scenario {
     /// Checks every value that does not depend on the model size, and that the model is
     /// one of `fxt-generated`'s.
     pub fn validate(&self, file: &str) -> Result<(), ScenarioError> {
-        if fxt_generated::MODELS.iter().all(|m| m.name != self.model) {
-            return Err(ScenarioError::invalid(
-                file,
-                "model",
-                format!("{:?}", self.model),
-                format!(
-                    "unknown model; generated models: {}",
-                    crate::model::model_names()
-                ),
-            ));
-        }
+        crate::model::ModelHandle::resolve(&self.model)
+            .map_err(|e| super::run::unknown_model(file, e))?;
         self.validate_settings(file)
     }
 
@@ -342,9 +345,9 @@ fn kind_name(k: SignalKind) -> &'static str {
     }
 }
 
-/// Applies one `a.b.c=value` override to a TOML table. The value is parsed as TOML
-/// (`1e-4`, `[0.1, 0.2, 0.3]`, `"sampled"`, `true`); anything that is not valid TOML is
-/// taken as a string.
+/// Applies one `a.b.c=value` override to a TOML table: the one parser of `--set` text. The
+/// value is parsed as TOML (`1e-4`, `[0.1, 0.2, 0.3]`, `"sampled"`, `true`); anything that
+/// is not valid TOML is taken as a string.
 pub fn apply_set(table: &mut toml::Table, set: &str, file: &str) -> Result<(), ScenarioError> {
     let Some((key, raw)) = set.split_once('=') else {
         return Err(ScenarioError::invalid(
@@ -354,16 +357,8 @@ pub fn apply_set(table: &mut toml::Table, set: &str, file: &str) -> Result<(), S
             "expected key.path=value",
         ));
     };
-    let key = key.trim();
-    let raw = raw.trim();
-    let value = match toml::from_str::<toml::Table>(&format!("v = {raw}")) {
-        Ok(mut t) => t
-            .remove("v")
-            .unwrap_or(toml::Value::String(raw.to_string())),
-        Err(_) => toml::Value::String(raw.to_string()),
-    };
-    let parts: Vec<&str> = key.split('.').collect();
-    if parts.iter().any(|p| p.is_empty()) {
+    let (key, raw) = (key.trim(), raw.trim());
+    if key.split('.').any(str::is_empty) {
         return Err(ScenarioError::invalid(
             file,
             "--set",
@@ -371,6 +366,43 @@ pub fn apply_set(table: &mut toml::Table, set: &str, file: &str) -> Result<(), S
             "empty key segment",
         ));
     }
+    let value = match toml::from_str::<toml::Table>(&format!("v = {raw}")) {
+        Ok(mut t) => t
+            .remove("v")
+            .unwrap_or(toml::Value::String(raw.to_string())),
+        Err(_) => toml::Value::String(raw.to_string()),
+    };
+    insert_at(table, key, value, raw, file)
+}
+
+/// Sets field `key` (a dotted path, `simulation.dt`) of a TOML table to `value`, creating
+/// the tables on the way.
+pub fn set_value(
+    table: &mut toml::Table,
+    key: &str,
+    value: toml::Value,
+    file: &str,
+) -> Result<(), ScenarioError> {
+    if key.split('.').any(str::is_empty) {
+        return Err(ScenarioError::invalid(
+            file,
+            key,
+            &value,
+            "empty key segment",
+        ));
+    }
+    let shown = value.to_string();
+    insert_at(table, key, value, &shown, file)
+}
+
+fn insert_at(
+    table: &mut toml::Table,
+    key: &str,
+    value: toml::Value,
+    shown: &str,
+    file: &str,
+) -> Result<(), ScenarioError> {
+    let parts: Vec<&str> = key.split('.').collect();
     let mut t = table;
     for p in &parts[..parts.len() - 1] {
         let entry = t
@@ -382,7 +414,7 @@ pub fn apply_set(table: &mut toml::Table, set: &str, file: &str) -> Result<(), S
                 return Err(ScenarioError::invalid(
                     file,
                     key,
-                    raw,
+                    shown,
                     format!("`{p}` is not a table"),
                 ))
             }

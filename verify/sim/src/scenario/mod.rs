@@ -74,7 +74,7 @@ pub mod signals;
 
 pub use errors::{PerCoord, RunError, ScenarioError};
 pub use gains::{default_gains, ResolvedGains};
-pub use load::{absolute, apply_set};
+pub use load::{absolute, apply_set, set_value};
 pub use requirement::Requirement;
 pub use run::{run, run_model, Experiment, Perturbation, RunOptions, ScenarioRun};
 pub use schema::*;

@@ -2,12 +2,14 @@
 //! without a [`Perturbation`] (what a certificate samples), through one code path.
 
 use super::*;
+use crate::model::{ModelHandle, ModelVisitor};
 use crate::sim::{
     self, ClosedLoop, InitialState, Metrics, ProbeConfig, RunStats, SimConfig, TimeSeries,
 };
 use fxt_control::nftsmc::{
     fasmdob_nftsmc, ftc, ftdob_nftsmc, fxtntsmc, nftsmc_fixed_gain, nftsmc_without_observer,
 };
+use fxt_control::paper::PaperGains;
 use fxt_control::{
     AccelerationSource, Controller, Dynamics, Fasmdob, Ftdob, GainError, GeneratedModel, Harmonic,
     NoObserver, ObserverSurface, Reference, Scaled, Shared, StageCache,
@@ -31,6 +33,21 @@ pub struct ScenarioRun {
     pub series: Option<TimeSeries>,
     /// Whether the plant and nominal model were the constant-folded `Specialized` code.
     pub specialized: bool,
+}
+
+impl ScenarioRun {
+    /// What `verify simulate --json` prints (and `fxt.simulate(...).summary` holds):
+    /// scenario name, controller, coordinates, metrics, counters and the files written.
+    pub fn summary(&self, files: &[String]) -> serde_json::Value {
+        serde_json::json!({
+            "scenario": self.name,
+            "controller": self.controller,
+            "coordinates": self.coordinates,
+            "metrics": self.metrics,
+            "stats": self.stats,
+            "files": files,
+        })
+    }
 }
 
 /// How to run: record the time series, and/or run the certificate probe.
@@ -161,8 +178,30 @@ impl<const N: usize> Experiment<N> {
     /// Resolves scenario `sc` (read from `file`) for model `G`.
     pub fn new<G: GeneratedModel<N>>(sc: &Scenario, file: &str) -> Result<Self, ScenarioError> {
         sc.validate_for(file, G::NAME)?;
+        Self::build::<G>(sc, file, ResolvedGains::<N>::resolve(sc, file)?)
+    }
+
+    /// [`Self::new`] with the paper's gains `paper` (a gain file loaded once by the
+    /// caller) in place of the scenario's `gains.file`.
+    pub fn with_gains<G: GeneratedModel<N>>(
+        sc: &Scenario,
+        file: &str,
+        paper: &PaperGains<N>,
+    ) -> Result<Self, ScenarioError> {
+        sc.validate_for(file, G::NAME)?;
+        Self::build::<G>(
+            sc,
+            file,
+            ResolvedGains::<N>::resolve_with(sc, file, *paper)?,
+        )
+    }
+
+    fn build<G: GeneratedModel<N>>(
+        sc: &Scenario,
+        file: &str,
+        gains: ResolvedGains<N>,
+    ) -> Result<Self, ScenarioError> {
         let u = &sc.uncertainty;
-        let gains = ResolvedGains::<N>::resolve(sc, file)?;
         let reference = signals::resolve(
             &sc.reference,
             file,
@@ -250,25 +289,36 @@ impl<const N: usize> Experiment<N> {
 
 /// Runs a scenario on the generated model it names; `record` keeps the time series.
 pub fn run(sc: &Scenario, file: &str, record: bool) -> Result<ScenarioRun, RunError> {
+    let model = ModelHandle::resolve(&sc.model).map_err(|e| unknown_model(file, e))?;
     let o = RunOptions {
         record,
         probe: None,
     };
-    fxt_generated::with_model!(sc.model.as_str(), m => {
-        run_model::<m::Generated, { m::DOF }>(sc, file, &o)
-    })
-    .unwrap_or_else(|| {
-        Err(ScenarioError::invalid(
-            file,
-            "model",
-            format!("{:?}", sc.model),
-            format!(
-                "unknown model; generated models: {}",
-                crate::model::model_names()
-            ),
-        )
-        .into())
-    })
+    model.dispatch(RunOn { sc, file, o: &o })
+}
+
+/// The scenario error for an unknown model name.
+pub(crate) fn unknown_model(file: &str, e: crate::model::UnknownModel) -> ScenarioError {
+    ScenarioError::invalid(
+        file,
+        "model",
+        format!("{:?}", e.name),
+        format!("unknown model; generated models: {}", e.known),
+    )
+}
+
+/// [`run_model`] as a [`ModelVisitor`].
+struct RunOn<'a> {
+    sc: &'a Scenario,
+    file: &'a str,
+    o: &'a RunOptions,
+}
+
+impl ModelVisitor for RunOn<'_> {
+    type Output = Result<ScenarioRun, RunError>;
+    fn visit<G: GeneratedModel<N>, const N: usize>(self) -> Self::Output {
+        run_model::<G, N>(self.sc, self.file, self.o)
+    }
 }
 
 /// Runs a scenario on model `G` (which must be the model it names).

@@ -1,7 +1,9 @@
 //! `verify certify` and `verify merge`: arguments and output.
 
 use crate::check::{BoundArgs, ScenarioArgs};
-use fxt_verify::certify::{self, CertifyError, SweepOptions};
+use fxt_verify::certify::{self, CertifyRequest, Horizon, Shard, SweepRequest};
+use fxt_verify::render::ProgressBar;
+use fxt_verify::source::Source;
 use std::path::PathBuf;
 
 /// Arguments of `verify certify`.
@@ -15,7 +17,7 @@ pub struct CertifyArgs {
     #[arg(long)]
     pub gains: Option<PathBuf>,
     /// Number of runs in the whole sweep (default 64, or the count `--epsilon` needs).
-    #[arg(long, conflicts_with = "epsilon")]
+    #[arg(long)]
     pub samples: Option<usize>,
     /// Confidence 1 - beta of the guarantee (Clopper-Pearson upper bound on the
     /// probability that a sampled run violates).
@@ -26,7 +28,7 @@ pub struct CertifyArgs {
     #[arg(long, allow_negative_numbers = true)]
     pub epsilon: Option<f64>,
     /// Seed of the sample generator.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = SweepRequest::default().seed)]
     pub seed: u64,
     /// Run only shard i of N (`--shard i/N`, 0-based); combine shards with `verify merge`.
     #[arg(long)]
@@ -62,90 +64,44 @@ pub enum HorizonArg {
     Scenario,
 }
 
-/// `--samples` without `--epsilon`.
-pub const DEFAULT_SAMPLES: usize = 64;
-
-/// The shipped Table 2 gain file.
+/// The shipped Table 2 gain file (`--gains` by default).
 pub fn table2_gains() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("gains/paper_table2.toml")
 }
 
-fn parse_shard(s: &str) -> Result<(usize, usize), CertifyError> {
-    let bad = || CertifyError::Option(format!("--shard {s:?}: expected i/N with 0 <= i < N"));
-    let (i, n) = s.split_once('/').ok_or_else(bad)?;
-    let (i, n): (usize, usize) = (
-        i.trim().parse().map_err(|_| bad())?,
-        n.trim().parse().map_err(|_| bad())?,
-    );
-    if n == 0 || i >= n {
-        return Err(bad());
-    }
-    Ok((i, n))
-}
-
 impl CertifyArgs {
-    /// The sweep settings.
-    pub fn sweep(&self) -> Result<SweepOptions, CertifyError> {
-        if !(self.settled_dt.is_finite() && self.settled_dt >= 0.0) {
-            return Err(CertifyError::Option(format!(
-                "--settled-dt {} must be finite and >= 0",
-                self.settled_dt
-            )));
-        }
-        certify::guarantee::validate(self.confidence, self.epsilon)
-            .map_err(CertifyError::Option)?;
-        let samples = match (self.samples, self.epsilon) {
-            (Some(n), _) => n,
-            (None, Some(e)) => certify::samples_for(e, self.confidence),
-            (None, None) => DEFAULT_SAMPLES,
-        };
-        Ok(SweepOptions {
-            samples,
+    /// The certify request these flags describe.
+    pub fn request(&self) -> Result<CertifyRequest, Box<dyn std::error::Error>> {
+        let mut scenario = self.scenario.request()?;
+        scenario.patch.duration = self.duration;
+        scenario.patch.dt = self.dt;
+        let sweep = SweepRequest {
+            samples: self.samples,
             confidence: self.confidence,
             epsilon: self.epsilon,
             seed: self.seed,
-            shard: self
-                .shard
-                .as_deref()
-                .map(parse_shard)
-                .transpose()?
-                .unwrap_or((0, 1)),
-            horizon: match self.horizon {
-                HorizonArg::Bound => certify::Horizon::Bound,
-                HorizonArg::Scenario => certify::Horizon::Scenario,
+            shard: match &self.shard {
+                Some(s) => s.parse()?,
+                None => Shard::WHOLE,
             },
-            settled_dt: (self.settled_dt > 0.0).then_some(self.settled_dt),
+            horizon: match self.horizon {
+                HorizonArg::Bound => Horizon::Bound,
+                HorizonArg::Scenario => Horizon::Scenario,
+            },
+            settled_dt: self.settled_dt,
+        };
+        Ok(CertifyRequest {
+            scenario,
+            gains: Source::File(self.gains.clone().unwrap_or_else(table2_gains)),
+            check: self.bounds.options()?,
+            sweep,
         })
-    }
-
-    /// The scenario flags with `--duration` and `--dt` added as overrides.
-    pub fn scenario_args(&self) -> ScenarioArgs {
-        let mut s = self.scenario.clone();
-        if let Some(d) = self.duration {
-            s.set.push(format!("duration={}", toml::Value::Float(d)));
-        }
-        if let Some(dt) = self.dt {
-            s.set
-                .push(format!("simulation.dt={}", toml::Value::Float(dt)));
-        }
-        s
     }
 }
 
 /// `verify certify`: `Ok(false)` when the certificate fails.
 pub fn certify_command(a: &CertifyArgs) -> Result<bool, Box<dyn std::error::Error>> {
-    let o = a.sweep()?;
-    let co = a.bounds.options()?;
-    let (sc, label) = a.scenario_args().scenario()?;
-    let gains = a.gains.clone().unwrap_or_else(table2_gains);
-    let c = certify::certify(
-        &sc,
-        &label,
-        &gains,
-        &o,
-        &co,
-        &fxt_verify::render::ProgressBar::default(),
-    )?;
+    let c = a.request()?.run(&ProgressBar::default())?;
     certify::write_atomic(&a.out, &c)?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&c)?);

@@ -1,7 +1,8 @@
 //! `verify check`: arguments and output.
 
-use fxt_verify::bounds::ProofConstants;
-use fxt_verify::check::{self, CheckOptions};
+use fxt_verify::check::{self, CheckOptions, CheckRequest, PremiseBounds};
+use fxt_verify::request::{RequestError, ScenarioPatch, ScenarioRequest, TorqueLimit};
+use fxt_verify::source::Source;
 use std::path::PathBuf;
 
 /// Where a command's scenario comes from, and its requirement flags (shared by `check`,
@@ -30,43 +31,28 @@ pub struct ScenarioArgs {
     pub torque_limit: Option<Vec<String>>,
 }
 
-/// One value as a TOML number (it applies to every coordinate), several as an array.
-fn toml_list(v: &[f64]) -> String {
-    let parts: Vec<String> = v
-        .iter()
-        .map(|x| toml::Value::Float(*x).to_string())
-        .collect();
-    match parts.len() {
-        1 => parts[0].clone(),
-        _ => format!("[{}]", parts.join(", ")),
-    }
-}
-
 impl ScenarioArgs {
-    /// The scenario with the flags applied (flags win over `--set`, which wins over the file).
-    pub fn scenario(&self) -> Result<(fxt_verify::scenario::Scenario, String), check::CheckError> {
-        let mut sets = self.set.clone();
-        if let Some(b) = self.budget {
-            sets.push(format!("requirement.budget={}", toml::Value::Float(b)));
-        }
-        if let Some(a) = &self.accuracy {
-            sets.push(format!("requirement.accuracy={}", toml_list(a)));
-        }
-        if let Some(t) = &self.torque_limit {
-            if t.len() == 1 && t[0].trim() == "urdf" {
-                sets.push("requirement.torque_limit=\"urdf\"".into());
-            } else {
-                let v: Result<Vec<f64>, _> = t.iter().map(|x| x.trim().parse::<f64>()).collect();
-                let v = v.map_err(|_| {
-                    check::CheckError::Option(format!(
-                        "--torque-limit {}: expected numbers or `urdf`",
-                        t.join(",")
-                    ))
-                })?;
-                sets.push(format!("requirement.torque_limit={}", toml_list(&v)));
-            }
-        }
-        check::scenario_for(self.model.as_deref(), self.scenario.as_deref(), &sets)
+    /// The scenario request these flags describe (flags win over `--set`, which wins over
+    /// the file).
+    pub fn request(&self) -> Result<ScenarioRequest, RequestError> {
+        let torque_limit = self
+            .torque_limit
+            .as_deref()
+            .map(TorqueLimit::from_items)
+            .transpose()
+            .map_err(RequestError::Option)?;
+        Ok(ScenarioRequest {
+            source: self.scenario.clone().map(Source::File),
+            model: self.model.clone(),
+            patch: ScenarioPatch {
+                sets: self.set.clone(),
+                budget: self.budget,
+                accuracy: self.accuracy.clone(),
+                torque_limit,
+                ..ScenarioPatch::default()
+            },
+            ..ScenarioRequest::default()
+        })
     }
 }
 
@@ -98,21 +84,12 @@ pub struct BoundArgs {
 impl BoundArgs {
     /// The [`CheckOptions`] these flags describe.
     pub fn options(&self) -> Result<CheckOptions, check::CheckError> {
-        let constants =
-            ProofConstants::overridden(self.gamma0, self.rho_v, self.eta_s).map_err(|c| {
-                check::CheckError::Option(format!(
-                    "--{} {}: {}",
-                    c.name.replace('_', "-"),
-                    c.value,
-                    c.requirement
-                ))
-            })?;
-        Ok(CheckOptions {
-            constants,
+        let premise = PremiseBounds {
             t_bound: self.t_bound.clone(),
             t_rate_bound: self.t_rate_bound.clone(),
             t_jump_bound: self.t_jump_bound.clone(),
-        })
+        };
+        CheckOptions::new(self.gamma0, self.rho_v, self.eta_s, premise)
     }
 }
 
@@ -133,9 +110,12 @@ pub struct CheckArgs {
 
 /// `verify check`: prints the report (text or JSON); an error if it is not ok.
 pub fn check_command(a: &CheckArgs) -> Result<(), Box<dyn std::error::Error>> {
-    let o = a.bounds.options()?;
-    let (sc, label) = a.scenario.scenario()?;
-    let r = check::check_file(&sc, &label, &a.gains, &o)?;
+    let request = CheckRequest {
+        scenario: a.scenario.request()?,
+        gains: Source::File(a.gains.clone()),
+        options: a.bounds.options()?,
+    };
+    let r = request.run()?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&r)?);
     } else {

@@ -9,10 +9,13 @@
 //!    decision gains), the peak and mean torque, and how conservative each certificate is
 //!    (bound ÷ measured settling time).
 
-use fxt_verify::certify::{self, Certificate, SweepOptions};
-use fxt_verify::check::{self, CheckOptions};
+use fxt_verify::certify::{self, Certificate, CertifyRequest, SweepRequest};
+use fxt_verify::check::CheckOptions;
 use fxt_verify::gains_file;
-use fxt_verify::synth::{self, program::GAINS, SynthOptions};
+use fxt_verify::render::ProgressBar;
+use fxt_verify::request::{ScenarioPatch, ScenarioRequest};
+use fxt_verify::source::Source;
+use fxt_verify::synth::{program::GAINS, SynthOptions, SynthRequest};
 use std::path::{Path, PathBuf};
 
 /// The requirement of the main job.
@@ -48,14 +51,14 @@ fn sci(v: &[f64]) -> String {
 
 /// Runs the main job; `Ok` once both certificates exist, whatever their verdicts.
 pub fn main_job() -> Result<(), Box<dyn std::error::Error>> {
-    let sets = vec![
-        format!("requirement.budget={BUDGET}"),
-        format!("requirement.accuracy={ACCURACY}"),
-    ];
-    let (sc, label) = check::scenario_for(Some("paper_robot"), None, &sets)?;
-    let sweep = SweepOptions {
-        samples: SAMPLES,
-        ..SweepOptions::default()
+    let scenario = ScenarioRequest {
+        model: Some("paper_robot".into()),
+        patch: ScenarioPatch {
+            budget: Some(BUDGET),
+            accuracy: Some(vec![ACCURACY]),
+            ..ScenarioPatch::default()
+        },
+        ..ScenarioRequest::default()
     };
     std::fs::create_dir_all("out")?;
     let table2 = crate::certify::table2_gains();
@@ -63,14 +66,16 @@ pub fn main_job() -> Result<(), Box<dyn std::error::Error>> {
         "== verify certify --gains {} --budget {BUDGET} --accuracy {ACCURACY} --samples {SAMPLES}",
         table2.display()
     );
-    let c_table2 = certify::certify(
-        &sc,
-        &label,
-        &table2,
-        &sweep,
-        &CheckOptions::default(),
-        &fxt_verify::render::ProgressBar::default(),
-    )?;
+    let c_table2 = CertifyRequest {
+        scenario: scenario.clone(),
+        gains: Source::File(table2.clone()),
+        check: CheckOptions::default(),
+        sweep: SweepRequest {
+            samples: Some(SAMPLES),
+            ..SweepRequest::default()
+        },
+    }
+    .run(&ProgressBar::default())?;
     certify::write_atomic(Path::new("out/certificate_table2.json"), &c_table2)?;
     print!("{}", fxt_verify::render::certificate(&c_table2));
     println!("  certificate written to out/certificate_table2.json\n");
@@ -80,18 +85,16 @@ pub fn main_job() -> Result<(), Box<dyn std::error::Error>> {
         "== verify synthesize --budget {BUDGET} --accuracy {ACCURACY} --samples {SAMPLES} --out {}",
         out.display()
     );
-    let o = SynthOptions {
-        samples: SAMPLES,
-        ..SynthOptions::default()
-    };
-    let r = synth::synthesize_file(
-        &sc,
-        &label,
-        None,
-        &o,
-        Some(&out),
-        &fxt_verify::render::ProgressBar::default(),
-    )?;
+    let r = SynthRequest {
+        scenario,
+        template: None,
+        options: SynthOptions {
+            samples: SAMPLES,
+            ..SynthOptions::default()
+        },
+        out: Some(out.clone()),
+    }
+    .run(&ProgressBar::default())?;
     let seconds = r["synthesis"]["seconds"].as_f64().unwrap_or(f64::NAN);
     if r["ok"] != true {
         println!(

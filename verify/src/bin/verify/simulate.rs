@@ -1,8 +1,10 @@
 //! `verify simulate`: run a scenario, write CSV and figures, print the metrics.
 
 use fxt_verify::plot;
-use fxt_verify::scenario::{self, absolute, ModeKind, RunError, Scenario, ScenarioError};
+use fxt_verify::request::{ScenarioPatch, SimulateRequest};
+use fxt_verify::scenario::{self, ModeKind, RunError, Scenario};
 use fxt_verify::sim::Metrics;
+use fxt_verify::source::Source;
 use std::path::PathBuf;
 
 /// Arguments of `verify simulate`.
@@ -72,84 +74,33 @@ pub struct SimulateArgs {
     pub json: bool,
 }
 
-/// A flag's number as a TOML float (`nan`, `inf` included, so that validation, not the
-/// TOML parser, reports them).
-fn toml_f64(x: f64) -> String {
-    toml::Value::Float(x).to_string()
-}
-
-fn toml_list(v: &[f64]) -> String {
-    let parts: Vec<String> = v.iter().map(|&x| toml_f64(x)).collect();
-    format!("[{}]", parts.join(", "))
-}
-
 impl SimulateArgs {
-    /// The flags as `--set` overrides (flags win over `--set`, which wins over the file).
-    fn sets(&self) -> Vec<String> {
-        let mut s = self.set.clone();
-        let q = |v: &str| toml::Value::String(v.to_string()).to_string();
-        if let Some(v) = &self.name {
-            s.push(format!("name={}", q(v)));
-        }
-        if let Some(v) = &self.model {
-            s.push(format!("model={}", q(v)));
-        }
-        if let Some(p) = &self.gains {
-            let p = absolute(p).display().to_string();
-            s.push(format!("gains.file={}", toml::Value::String(p)));
-        }
-        if let Some(v) = &self.law {
-            s.push(format!("controller.law={}", q(v)));
-        }
-        if let Some(v) = &self.observer {
-            s.push(format!("controller.observer={}", q(v)));
-        }
-        if let Some(v) = self.duration {
-            s.push(format!("duration={}", toml_f64(v)));
-        }
-        if let Some(v) = &self.integrator {
-            s.push(format!("simulation.integrator={}", q(v)));
-        }
-        if let Some(v) = self.dt {
-            s.push(format!("simulation.dt={}", toml_f64(v)));
-        }
-        if let Some(v) = &self.mode {
-            s.push(format!("simulation.mode={}", q(v)));
-        }
-        if let Some(v) = self.rate_hz {
-            s.push(format!("simulation.rate_hz={}", toml_f64(v)));
-        }
-        if let Some(v) = &self.q0 {
-            s.push(format!("initial.q={}", toml_list(v)));
-        }
-        if let Some(v) = &self.e0 {
-            s.push(format!("initial.e={}", toml_list(v)));
-        }
-        if let Some(v) = &self.qd0 {
-            s.push(format!("initial.qd={}", toml_list(v)));
-        }
-        if let Some(v) = &self.disturbance {
-            s.push(format!("disturbance.kind={}", q(v)));
-        }
-        if let Some(v) = self.nominal_factor {
-            s.push(format!("uncertainty.nominal_factor={}", toml_f64(v)));
-        }
-        s
-    }
-
-    /// The scenario these arguments describe.
-    pub fn scenario(&self) -> Result<(Scenario, String), ScenarioError> {
-        let sets = self.sets();
-        match &self.scenario {
-            Some(p) => Ok((Scenario::load_with(p, &sets)?, p.display().to_string())),
-            None => {
-                let file = "(command line)";
-                let mut sc = Scenario::from_toml_with("", file, &sets)?;
-                if sc.name.is_none() {
-                    sc.name = Some("simulation".into());
-                }
-                Ok((sc, file.to_string()))
-            }
+    /// The simulate request these arguments describe (flags win over `--set`, which wins
+    /// over the file).
+    pub fn request(&self, record: bool) -> SimulateRequest {
+        let patch = ScenarioPatch {
+            sets: self.set.clone(),
+            name: self.name.clone(),
+            model: self.model.clone(),
+            gains_file: self.gains.clone(),
+            law: self.law.clone(),
+            observer: self.observer.clone(),
+            duration: self.duration,
+            integrator: self.integrator.clone(),
+            dt: self.dt,
+            mode: self.mode.clone(),
+            rate_hz: self.rate_hz,
+            q0: self.q0.clone(),
+            e0: self.e0.clone(),
+            qd0: self.qd0.clone(),
+            disturbance: self.disturbance.clone(),
+            nominal_factor: self.nominal_factor,
+            ..ScenarioPatch::default()
+        };
+        let source = self.scenario.clone().map(Source::File);
+        SimulateRequest {
+            record,
+            ..SimulateRequest::new(source, patch, SimulateRequest::FLAGS_LABEL)
         }
     }
 }
@@ -197,10 +148,12 @@ pub fn format_metrics(m: &Metrics) -> String {
 
 /// `verify simulate`: runs the scenario, writes CSV and figures, prints the metrics.
 pub fn simulate_command(args: &SimulateArgs) -> Result<(), RunError> {
-    let (sc, file) = args.scenario()?;
+    // Whether anything is recorded depends on the scenario's `output`: resolve it first.
+    let resolved = args.request(false).scenario.resolve()?;
+    let sc = resolved.scenario;
     let want_csv = sc.output.csv && !args.no_csv;
     let want_plots = sc.output.plots && !args.no_plots;
-    let run = scenario::run(&sc, &file, want_csv || want_plots)?;
+    let run = scenario::run(&sc, &resolved.label, want_csv || want_plots)?;
     let dir = args
         .out
         .clone()
@@ -245,14 +198,8 @@ pub fn simulate_command(args: &SimulateArgs) -> Result<(), RunError> {
         }
     }
     if args.json {
-        let v = serde_json::json!({
-            "scenario": sc.name(),
-            "controller": run.controller,
-            "coordinates": run.coordinates,
-            "metrics": run.metrics,
-            "stats": run.stats,
-            "files": written.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
-        });
+        let files: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
+        let v = run.summary(&files);
         println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
     } else {
         println!(

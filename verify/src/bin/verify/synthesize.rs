@@ -1,7 +1,9 @@
 //! `verify synthesize`: arguments and output.
 
 use crate::check::ScenarioArgs;
-use fxt_verify::synth::{self, program::GAINS, SynthOptions};
+use fxt_verify::render::ProgressBar;
+use fxt_verify::source::Source;
+use fxt_verify::synth::{self, SynthOptions, SynthRequest};
 use std::path::PathBuf;
 
 /// Arguments of `verify synthesize`.
@@ -20,76 +22,57 @@ pub struct SynthArgs {
     #[arg(long, value_delimiter = ',')]
     pub weights: Vec<String>,
     /// Lower bound on every decision gain.
-    #[arg(long, default_value_t = 1e-3)]
+    #[arg(long, default_value_t = SynthOptions::default().gain_box[0])]
     pub min_gain: f64,
     /// Upper bound on every decision gain.
-    #[arg(long, default_value_t = 1e5)]
+    #[arg(long, default_value_t = SynthOptions::default().gain_box[1])]
     pub max_gain: f64,
     /// Certificate runs that confirm the result.
-    #[arg(long, default_value_t = 64)]
+    #[arg(long, default_value_t = SynthOptions::default().samples)]
     pub samples: usize,
     /// Skip the confirming certificate.
     #[arg(long)]
     pub no_confirm: bool,
     /// Certificate seed.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = SynthOptions::default().seed)]
     pub seed: u64,
     /// Keep the template's exponents and the default proof constants (no grid search).
     #[arg(long)]
     pub no_search: bool,
     /// Premise rounds (estimate, certificate, raise) before giving up.
-    #[arg(long, default_value_t = 6)]
+    #[arg(long, default_value_t = SynthOptions::default().rounds)]
     pub rounds: usize,
     /// Print the report as JSON.
     #[arg(long)]
     pub json: bool,
 }
 
-fn parse_weights(items: &[String]) -> Result<[f64; 9], String> {
-    let mut w = [1.0; 9];
-    for it in items.iter().filter(|s| !s.is_empty()) {
-        let (k, v) = it
-            .split_once('=')
-            .ok_or_else(|| format!("--weights entry `{it}` is not KEY=VALUE"))?;
-        let keys: Vec<&str> = GAINS.iter().map(|(_, k)| *k).collect();
-        let j = keys
-            .iter()
-            .position(|key| *key == k.trim())
-            .ok_or_else(|| {
-                format!(
-                    "--weights: unknown gain `{k}`; decision gains: {}",
-                    keys.join(", ")
-                )
-            })?;
-        w[j] = v
-            .trim()
-            .parse()
-            .map_err(|_| format!("--weights: `{v}` is not a number"))?;
+impl SynthArgs {
+    /// The synthesis request these flags describe.
+    pub fn request(&self) -> Result<SynthRequest, Box<dyn std::error::Error>> {
+        let weights = synth::weights(&synth::parse_weight_items(&self.weights)?)?;
+        let options = SynthOptions {
+            weights,
+            gain_box: [self.min_gain, self.max_gain],
+            search_exponents: !self.no_search,
+            search_constants: !self.no_search,
+            rounds: self.rounds,
+            samples: if self.no_confirm { 0 } else { self.samples },
+            seed: self.seed,
+            ..SynthOptions::default()
+        };
+        Ok(SynthRequest {
+            scenario: self.scenario.request()?,
+            template: self.template.clone().map(Source::File),
+            options,
+            out: self.out.clone(),
+        })
     }
-    Ok(w)
 }
 
 /// `verify synthesize`: an error when no certified gain set was found.
 pub fn synthesize_command(a: &SynthArgs) -> Result<(), Box<dyn std::error::Error>> {
-    let (sc, label) = a.scenario.scenario()?;
-    let o = SynthOptions {
-        weights: parse_weights(&a.weights)?,
-        gain_box: [a.min_gain, a.max_gain],
-        search_exponents: !a.no_search,
-        search_constants: !a.no_search,
-        rounds: a.rounds,
-        samples: if a.no_confirm { 0 } else { a.samples },
-        seed: a.seed,
-        ..SynthOptions::default()
-    };
-    let r = synth::synthesize_file(
-        &sc,
-        &label,
-        a.template.as_deref(),
-        &o,
-        a.out.as_deref(),
-        &fxt_verify::render::ProgressBar::default(),
-    )?;
+    let r = a.request()?.run(&ProgressBar::default())?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&r)?);
     } else {
