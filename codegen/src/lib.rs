@@ -15,7 +15,7 @@
 //!
 //! Pipeline: [`model::load`] (parse + validate) → [`derive::derive`] (symbolic
 //! derivation on a hash-consed [`expr::Graph`], optional exact Fourier simplification in
-//! [`trig`]) → [`emit`] (syn/quote syntax trees, formatted by prettyplease);
+//! [`derive::fourier`]) → [`emit`] (syn/quote syntax trees, formatted by prettyplease);
 //! [`builder::generate_source`] runs the last two for one model, as [`Builder`] does.
 
 pub mod builder;
@@ -25,8 +25,6 @@ pub mod error;
 pub mod expr;
 pub mod linalg;
 pub mod model;
-mod reroot;
-pub mod trig;
 
 pub use builder::Builder;
 pub use error::{Error, Result};

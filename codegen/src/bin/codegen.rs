@@ -6,7 +6,8 @@
 //!   from the symbolic form, without compiling anything.
 
 use clap::{Parser, Subcommand};
-use fxt_codegen::{derive, emit, expr, model, trig};
+use fxt_codegen::derive::{self, fourier};
+use fxt_codegen::{emit, expr, model};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -185,7 +186,7 @@ fn show(m: &model::Model) -> Result<String, fxt_codegen::Error> {
         .collect();
     let cflat: Vec<expr::Id> = d.coriolis.iter().flatten().copied().collect();
     let atom = |_: expr::Id| "?".to_string();
-    match trig::expand(&mut d.graph, &upper, n) {
+    match fourier::expand(&mut d.graph, &upper, n) {
         Some(mut hp) => {
             hp.iter_mut().for_each(trig_prune);
             let _ = writeln!(out, "\nH(q) (symmetric; upper triangle):");
@@ -195,7 +196,7 @@ fn show(m: &model::Model) -> Result<String, fxt_codegen::Error> {
                     let _ = writeln!(
                         out,
                         "  H[{i}][{j}] = {}",
-                        trig::render(&hp[k], &d.graph, &sym, &dsym, &atom)
+                        fourier::render(&hp[k], &d.graph, &sym, &dsym, &atom)
                     );
                     k += 1;
                 }
@@ -209,7 +210,7 @@ fn show(m: &model::Model) -> Result<String, fxt_codegen::Error> {
             out.push_str(&straight_line(&d, &upper));
         }
     }
-    match trig::expand(&mut d.graph, &cflat, n) {
+    match fourier::expand(&mut d.graph, &cflat, n) {
         Some(mut cp) => {
             cp.iter_mut().for_each(trig_prune);
             let _ = writeln!(out, "\nC(q, q̇) (Christoffel symbols of H):");
@@ -218,7 +219,7 @@ fn show(m: &model::Model) -> Result<String, fxt_codegen::Error> {
                     let _ = writeln!(
                         out,
                         "  C[{i}][{j}] = {}",
-                        trig::render(&cp[i * n + j], &d.graph, &sym, &dsym, &atom)
+                        fourier::render(&cp[i * n + j], &d.graph, &sym, &dsym, &atom)
                     );
                 }
             }
@@ -231,8 +232,8 @@ fn show(m: &model::Model) -> Result<String, fxt_codegen::Error> {
     Ok(out)
 }
 
-fn trig_prune(p: &mut trig::TrigPoly) {
-    p.prune_public(trig::PRUNE_RELATIVE);
+fn trig_prune(p: &mut fourier::TrigPoly) {
+    p.prune_public(fourier::PRUNE_RELATIVE);
 }
 
 fn straight_line(d: &derive::Dynamics, roots: &[expr::Id]) -> String {

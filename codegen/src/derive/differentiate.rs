@@ -4,7 +4,7 @@
 //! the expanded strategy, where differentiating the Fourier form of `H` can be cheaper,
 //! and the cheaper form is kept.
 
-use super::Dynamics;
+use super::derivation::Dynamics;
 use crate::expr::{Graph, Id, Var};
 use std::collections::HashMap;
 

@@ -3,14 +3,14 @@
 //! an unrolled LDLᵀ of `H`, and for free-floating bases the base twist and the generalized
 //! Jacobians.
 
+use super::derivation::Dynamics;
 use super::differentiate::lagrange_inverse;
 use super::ldl::Ldl;
+use super::reroot::Rerooted;
 use super::sym::{Sym, Twist, M3, V3};
 use super::tree::{Tree, TreeData};
-use super::Dynamics;
 use crate::expr::{Graph, Id, Var};
 use crate::model::Base;
-use crate::reroot::Rerooted;
 use std::collections::HashMap;
 
 /// The bias, the fused inverse dynamics and the LDLᵀ forward dynamics. `recursive` is
@@ -111,7 +111,7 @@ pub(super) fn base_motion(
     }
     let leaves = match rerooted {
         Some(r) => r.leaves.clone(),
-        None => crate::reroot::leaves(model),
+        None => super::reroot::leaves(model),
     };
     for k in leaves {
         let g = &mut d.graph;

@@ -14,7 +14,7 @@
 //!    gravity: `H`, `C` and the velocity terms do not depend on their positions, and this
 //!    drops one rotation from every chain (iiwa: H+C 3 138 → 2 633 operations, one
 //!    `sin_cos` fewer). With a spatial free-floating base and a free attitude, [`derive()`]
-//!    also derives the model rooted at the tree's centre (`crate::reroot`) and keeps the
+//!    also derives the model rooted at the tree's centre (`reroot`) and keeps the
 //!    form with fewer H+C operations.
 //! 2. **Full inertia** (`momentum::full_inertia`) over *(base velocity basis, joint
 //!    rates)*: entry `(i, j)` is the unit twist of coordinate `i` dotted with the momentum
@@ -35,7 +35,7 @@
 //!    projected, `C_red = Zᵀ Γ(Z q̇, ·) Z` with `Z = [I; −X]`; the bias by the recursive
 //!    Newton–Euler algorithm, projected the same way; for fixed bases also the full RNEA
 //!    with accelerations as the inverse dynamics.
-//! 5. **Representation of `H`** ([`crate::trig`]): the recursive form, or each entry's
+//! 5. **Representation of `H`** ([`fourier`]): the recursive form, or each entry's
 //!    exact Fourier form when that needs fewer operations (manifest key `strategy`).
 //! 6. **The differentiated fallback** (`differentiate`), for the expanded form: `C` from
 //!    the Christoffel symbols of `H`, `C = ½ (Ḣ + A − Aᵀ)` with `A_ij = ∂(H q̇)_i / ∂q_j`,
@@ -50,82 +50,25 @@
 //! operands of commutative nodes, so the order of graph operations is part of the emitted
 //! code (the golden files in `codegen/tests/golden/` pin it).
 
+mod derivation;
 mod differentiate;
 mod finish;
+pub mod fourier;
 mod kinematics;
 mod ldl;
 mod momentum;
 mod recursion;
+mod reroot;
 mod sym;
 mod tree;
 
 use crate::error::{Error, Result};
 use crate::expr::{Graph, Id};
 use crate::model::{Attitude, Base, Model, StrategyChoice};
-use crate::reroot::Rerooted;
+pub use derivation::{Dynamics, Mode, Strategy};
+use reroot::Rerooted;
 use sym::Sym;
 use tree::{Tree, TreeData};
-
-/// How parameters enter the expressions.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Mode {
-    /// Parameters are leaves `Param(i)`, read from a `Params` value at run time.
-    Parametric,
-    /// Parameters are the URDF's numbers, folded into constants.
-    Specialized,
-}
-
-/// The derived dynamics of one model.
-pub struct Dynamics {
-    pub graph: Graph,
-    pub dof: usize,
-    /// `H` row-major, `n × n` (symmetric: `h[i][j] == h[j][i]` as node ids).
-    pub mass: Vec<Vec<Id>>,
-    /// `C` row-major.
-    pub coriolis: Vec<Vec<Id>>,
-    /// `g(q)`.
-    pub gravity: Vec<Id>,
-    /// `H q̈ + C q̇ + g` (uses `Qdd` leaves).
-    pub inverse: Vec<Id>,
-    /// `C q̇ + g`.
-    pub bias: Vec<Id>,
-    /// Forward dynamics `q̈ = H⁻¹ (τ − C q̇ − g)` by LDLᵀ (uses `Tau` leaves).
-    pub forward: Vec<Id>,
-    /// The LDLᵀ pivots `D_jj` of `H`, in order; all must be > 0.
-    pub pivots: Vec<Id>,
-    /// Free-floating bases: the base twist implied by the joint rates (momentum map),
-    /// `(ω₀, v₀)` of the base frame origin, in base-frame components.
-    pub base_twist: Option<([Id; 3], [Id; 3])>,
-    /// Free-floating spatial bases: the generalized Jacobian `J*` of each leaf link,
-    /// rows `(ω; v)` of the link frame origin in base-frame components, columns the
-    /// reduced coordinates.
-    pub leaf_jacobians: Vec<(String, Vec<Vec<Id>>)>,
-    /// Which representation of `H` was kept (see [`crate::trig`]).
-    pub strategy: Strategy,
-    /// The body the derivation was rooted at, when it is not the base (spatial
-    /// free-floating models, see `crate::reroot`).
-    pub root: Option<String>,
-}
-
-impl Dynamics {
-    /// Operations of `H` and `C` evaluated together (shared subexpressions once,
-    /// parameter-only work free).
-    pub fn mass_and_coriolis_ops(&self) -> usize {
-        let g = &self.graph;
-        let mut roots: Vec<Id> = self.mass.iter().flatten().copied().collect();
-        roots.extend(self.coriolis.iter().flatten());
-        g.op_count(&roots, |id| !g.is_stateful(id)).total()
-    }
-}
-
-/// Derivation strategy for `H` (chosen per model by operation count).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Strategy {
-    /// Unrolled composite-rigid-body recursion with constants folded and zeros dropped.
-    Recursive,
-    /// Fully expanded trigonometric polynomial (exact Fourier form, see [`crate::trig`]).
-    Expanded,
-}
 
 /// Derive the dynamics of `model` in the given mode.
 pub fn derive(model: &Model, mode: Mode) -> Result<Dynamics> {
@@ -142,11 +85,11 @@ pub fn derive(model: &Model, mode: Mode) -> Result<Dynamics> {
     if !spatial_free {
         return Ok(original);
     }
-    let root = crate::reroot::centre(model);
+    let root = reroot::centre(model);
     if root == 0 {
         return Ok(original);
     }
-    let rerooted = crate::reroot::reroot(model, root);
+    let rerooted = reroot::reroot(model, root);
     let alt = derive_rooted(&rerooted.model, mode, Some(&rerooted))?;
     Ok(
         if alt.mass_and_coriolis_ops() < original.mass_and_coriolis_ops() {
@@ -158,7 +101,7 @@ pub fn derive(model: &Model, mode: Mode) -> Result<Dynamics> {
 }
 
 /// The derivation, from `model.bodies[0]`. With `rerooted`, `model` is a re-rooted copy
-/// (see `crate::reroot`): joint coordinates are mapped back to the original indices,
+/// (see `reroot`): joint coordinates are mapped back to the original indices,
 /// and the base twist and the generalized Jacobians are expressed in the original base
 /// frame.
 pub(crate) fn derive_rooted(
@@ -210,14 +153,14 @@ pub(crate) fn derive_rooted(
     let differentiated = dynamics.strategy == Strategy::Expanded;
     if differentiated {
         differentiate::christoffel_coriolis(&mut dynamics);
-        crate::trig::expand_coriolis(&mut dynamics, mode);
+        fourier::expand_coriolis(&mut dynamics, mode);
     }
     finish::base_motion(&mut dynamics, &tree, &data, rerooted, &rec.velocities);
     choose_coriolis(&mut dynamics, rec.coriolis);
     finish::finish(&mut dynamics, (rec.inverse, rec.bias), differentiated);
     if dynamics.strategy == Strategy::Expanded {
         let inv = dynamics.inverse.clone();
-        if let Some(better) = crate::trig::expand_if_cheaper(&mut dynamics, &inv, mode) {
+        if let Some(better) = fourier::expand_if_cheaper(&mut dynamics, &inv, mode) {
             dynamics.inverse = better;
         }
     }
@@ -254,14 +197,14 @@ fn choose_mass_form(dynamics: &mut Dynamics, model: &Model, mode: Mode) -> Resul
     if choice == StrategyChoice::Recursive {
         return Ok(());
     }
-    let Some(expanded) = crate::trig::expand_mass_matrix(dynamics, mode) else {
+    let Some(expanded) = fourier::expand_mass_matrix(dynamics, mode) else {
         if choice == StrategyChoice::Expanded {
             return Err(Error::Derivation {
                 path: model.manifest_path.clone(),
                 message: format!(
                     "manifest key `strategy` = \"expanded\": model \"{}\" is too large for the expanded form (an entry of H exceeds {} trigonometric terms, or is not polynomial in sin/cos, as with a free attitude); use strategy = \"recursive\" or \"auto\"",
                     model.name,
-                    crate::trig::MAX_TERMS
+                    fourier::MAX_TERMS
                 ),
             });
         }

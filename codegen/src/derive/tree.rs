@@ -4,13 +4,13 @@
 //! symbolic quantities computed once on the graph (parameters, base directions,
 //! kinematics) that the later passes read.
 
+use super::derivation::Mode;
 use super::kinematics::{self, Kinematics};
+use super::reroot::Rerooted;
 use super::sym::{Sym, Twist};
-use super::Mode;
 use crate::error::{Error, Result};
 use crate::expr::{Graph, Id};
 use crate::model::{Attitude, Base, Model};
-use crate::reroot::Rerooted;
 
 /// The structure of the tree being derived (from `model.bodies[0]`, its root).
 pub(super) struct Tree<'m> {

@@ -18,7 +18,7 @@
 //! (e.g. a free-attitude base, whose reduction divides by a configuration-dependent
 //! pivot).
 
-use crate::derive::{Dynamics, Mode};
+use super::derivation::{Dynamics, Mode};
 use crate::expr::{Graph, Id, Node, Var};
 use std::collections::{BTreeMap, HashMap};
 use std::fmt::Write;
