@@ -6,7 +6,7 @@
 //! escapes quotes, backslashes and control characters), so a hostile link name cannot
 //! inject code.
 
-use crate::derive::{self, Dynamics, Mode, Strategy};
+use crate::derive::{self, Derivation, Mode, Strategy};
 use crate::error::{Error, Result};
 use crate::expr::{Graph, Id, Node, Var};
 use crate::model::{Base, JointKind, Model};
@@ -31,8 +31,8 @@ impl Default for EmitOptions {
 
 /// Everything derived for one model: both variants.
 pub struct Derived {
-    pub parametric: Dynamics,
-    pub specialized: Dynamics,
+    pub parametric: Derivation,
+    pub specialized: Derivation,
 }
 
 /// Derive both variants of a model.
@@ -61,7 +61,7 @@ pub struct Stats {
 
 /// Operation counts (add + mul + div + sqrt + sin/cos, shared subexpressions counted once;
 /// parameter-only work is free: it is folded in, or precomputed by `Model::new`).
-pub fn stats(d: &Dynamics) -> Stats {
+pub fn stats(d: &Derivation) -> Stats {
     let g = &d.graph;
     let ops = |roots: &[Id]| g.op_count(roots, |id| !g.is_stateful(id)).total();
     let c: Vec<Id> = d.coriolis.iter().flatten().copied().collect();
@@ -81,7 +81,7 @@ pub fn stats(d: &Dynamics) -> Stats {
 }
 
 /// Every entry of the generalized Jacobians, leaf by leaf, row-major.
-fn leaf_jacobian_entries(d: &Dynamics) -> Vec<Id> {
+fn leaf_jacobian_entries(d: &Derivation) -> Vec<Id> {
     d.leaf_jacobians
         .iter()
         .flat_map(|(_, rows)| rows.iter().flatten().copied())
@@ -327,7 +327,7 @@ fn matrix(outs: &[TokenStream], n: usize) -> TokenStream {
 }
 
 /// Parameter-only nodes that stateful code reads: the `derived` cache of `Model`.
-fn derived_nodes(d: &Dynamics, roots: &[Id]) -> Vec<Id> {
+fn derived_nodes(d: &Derivation, roots: &[Id]) -> Vec<Id> {
     let g = &d.graph;
     let mut out = Vec::new();
     let mut seen = std::collections::HashSet::new();
@@ -460,7 +460,7 @@ fn method(m: Method, prelude: &TokenStream, runtime: &TokenStream) -> (TokenStre
 
 /// Emit the `Dynamics` impl body for one variant.
 fn functions(
-    d: &Dynamics,
+    d: &Derivation,
     derived: &HashMap<Id, usize>,
     runtime: &TokenStream,
     prelude: TokenStream,
@@ -563,7 +563,7 @@ fn functions(
 
 /// Inherent methods of free-floating models: the momentum map and generalized Jacobians.
 fn inherent(
-    d: &Dynamics,
+    d: &Derivation,
     derived: &HashMap<Id, usize>,
     math: &TokenStream,
     prelude: TokenStream,
@@ -618,7 +618,7 @@ fn inherent(
 
 /// `Dynamics::floating_base_twist` of a free-floating model: its inherent `base_twist`
 /// (nothing for other models, which keep the trait's `None`).
-fn floating_base_twist(d: &Dynamics, ty: TokenStream) -> TokenStream {
+fn floating_base_twist(d: &Derivation, ty: TokenStream) -> TokenStream {
     if d.base_twist.is_none() {
         return TokenStream::new();
     }

@@ -236,6 +236,6 @@ fn trig_prune(p: &mut fourier::TrigPoly) {
     p.prune_public(fourier::PRUNE_RELATIVE);
 }
 
-fn straight_line(d: &derive::Dynamics, roots: &[expr::Id]) -> String {
+fn straight_line(d: &derive::Derivation, roots: &[expr::Id]) -> String {
     emit::straight_line_text(&d.graph, roots)
 }

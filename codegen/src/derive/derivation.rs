@@ -1,4 +1,4 @@
-//! What the derivation produces: the [`Dynamics`] of one model (node ids on its graph),
+//! What the derivation produces: the [`Derivation`] of one model (node ids on its graph),
 //! in the [`Mode`] it was derived in, with the [`Strategy`] kept for `H`. Every pass reads
 //! and fills these types; they depend on the expression graph only.
 
@@ -13,8 +13,10 @@ pub enum Mode {
     Specialized,
 }
 
-/// The derived dynamics of one model.
-pub struct Dynamics {
+/// The derived dynamics of one model, as node ids on its graph: what the generated code
+/// evaluates (the generated `Model` and `Specialized` implement the runtime's
+/// `fxt_control::Dynamics` trait with it).
+pub struct Derivation {
     pub graph: Graph,
     pub dof: usize,
     /// `H` row-major, `n × n` (symmetric: `h[i][j] == h[j][i]` as node ids).
@@ -45,7 +47,7 @@ pub struct Dynamics {
     pub root: Option<String>,
 }
 
-impl Dynamics {
+impl Derivation {
     /// Operations of `H` and `C` evaluated together (shared subexpressions once,
     /// parameter-only work free).
     pub fn mass_and_coriolis_ops(&self) -> usize {

@@ -4,7 +4,7 @@
 //! the expanded strategy, where differentiating the Fourier form of `H` can be cheaper,
 //! and the cheaper form is kept.
 
-use super::derivation::Dynamics;
+use super::derivation::Derivation;
 use crate::expr::{Graph, Id, Var};
 use std::collections::HashMap;
 
@@ -12,7 +12,7 @@ use std::collections::HashMap;
 /// `C = ½ (Ḣ + A − Aᵀ)`, `A_ij = ∂(H q̇)_i / ∂q_j`, which is
 /// `C_ij = Σ_k ½ (∂_k H_ij + ∂_j H_ik − ∂_i H_jk) q̇_k` term by term; `Ḣ − 2C = Aᵀ − A` is
 /// skew-symmetric by construction.
-pub(super) fn christoffel_coriolis(d: &mut Dynamics) {
+pub(super) fn christoffel_coriolis(d: &mut Derivation) {
     let n = d.dof;
     let g = &mut d.graph;
     let qd: Vec<Id> = (0..n).map(|i| g.var(Var::Qd(i as u32))).collect();

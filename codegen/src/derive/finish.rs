@@ -3,7 +3,7 @@
 //! an unrolled LDLᵀ of `H`, and for free-floating bases the base twist and the generalized
 //! Jacobians.
 
-use super::derivation::Dynamics;
+use super::derivation::Derivation;
 use super::differentiate::lagrange_inverse;
 use super::ldl::Ldl;
 use super::reroot::Rerooted;
@@ -17,7 +17,7 @@ use std::collections::HashMap;
 /// `(inverse, bias)` from the tree recursion; with `lagrange`, the inverse dynamics by
 /// Lagrange's equation is a candidate too; and the bias from the entries of `C` always is
 /// (it shares them with `coriolis_matrix`). The cheapest candidate of each is kept.
-pub(super) fn finish(d: &mut Dynamics, recursive: (Vec<Id>, Vec<Id>), lagrange: bool) {
+pub(super) fn finish(d: &mut Derivation, recursive: (Vec<Id>, Vec<Id>), lagrange: bool) {
     let n = d.dof;
     let g = &mut d.graph;
     let c = d.coriolis.clone();
@@ -73,7 +73,7 @@ pub(super) fn finish(d: &mut Dynamics, recursive: (Vec<Id>, Vec<Id>), lagrange: 
 /// the original base, also when the derivation was rooted elsewhere. `velocities` are the
 /// body twists of the recursion, at zero momentum.
 pub(super) fn base_motion(
-    d: &mut Dynamics,
+    d: &mut Derivation,
     tree: &Tree,
     data: &TreeData,
     rerooted: Option<&Rerooted>,

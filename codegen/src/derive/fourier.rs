@@ -18,7 +18,7 @@
 //! (e.g. a free-attitude base, whose reduction divides by a configuration-dependent
 //! pivot).
 
-use super::derivation::{Dynamics, Mode};
+use super::derivation::{Derivation, Mode};
 use crate::expr::{Graph, Id, Node, Var};
 use std::collections::{BTreeMap, HashMap};
 use std::fmt::Write;
@@ -311,7 +311,7 @@ fn cos_sin(graph: &mut Graph, f: &[i32], cs: &mut HashMap<Vec<i32>, (Id, Id)>) -
 pub const PRUNE_RELATIVE: f64 = 1e-13;
 
 /// Try to replace `H` by its expanded form. Returns the new upper-and-lower entries.
-pub fn expand_mass_matrix(d: &mut Dynamics, mode: Mode) -> Option<Vec<Vec<Id>>> {
+pub fn expand_mass_matrix(d: &mut Derivation, mode: Mode) -> Option<Vec<Vec<Id>>> {
     let n = d.dof;
     let upper: Vec<Id> = (0..n)
         .flat_map(|i| (i..n).map(move |j| (i, j)))
@@ -465,7 +465,7 @@ pub fn render(
 }
 
 /// Replace `C` by its expanded form when that needs fewer operations.
-pub fn expand_coriolis(d: &mut Dynamics, mode: Mode) {
+pub fn expand_coriolis(d: &mut Derivation, mode: Mode) {
     let n = d.dof;
     let flat: Vec<Id> = d.coriolis.iter().flatten().copied().collect();
     if let Some(better) = expand_if_cheaper(d, &flat, mode) {
@@ -474,7 +474,7 @@ pub fn expand_coriolis(d: &mut Dynamics, mode: Mode) {
 }
 
 /// The expanded form of `roots`, if it exists and needs fewer operations.
-pub fn expand_if_cheaper(d: &mut Dynamics, flat: &[Id], mode: Mode) -> Option<Vec<Id>> {
+pub fn expand_if_cheaper(d: &mut Derivation, flat: &[Id], mode: Mode) -> Option<Vec<Id>> {
     let n = d.dof;
     let mut polys = expand(&mut d.graph, flat, n)?;
     if mode == Mode::Specialized {

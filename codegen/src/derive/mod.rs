@@ -65,13 +65,13 @@ mod tree;
 use crate::error::{Error, Result};
 use crate::expr::{Graph, Id};
 use crate::model::{Attitude, Base, Model, StrategyChoice};
-pub use derivation::{Dynamics, Mode, Strategy};
+pub use derivation::{Derivation, Mode, Strategy};
 use reroot::Rerooted;
 use sym::Sym;
 use tree::{Tree, TreeData};
 
 /// Derive the dynamics of `model` in the given mode.
-pub fn derive(model: &Model, mode: Mode) -> Result<Dynamics> {
+pub fn derive(model: &Model, mode: Mode) -> Result<Derivation> {
     let original = derive_rooted(model, mode, None)?;
     // A spatial base with a free attitude: the reduced model does not depend on which
     // body is the root, and rooting at the tree's centre shortens every chain. Both
@@ -108,7 +108,7 @@ pub(crate) fn derive_rooted(
     model: &Model,
     mode: Mode,
     rerooted: Option<&Rerooted>,
-) -> Result<Dynamics> {
+) -> Result<Derivation> {
     let tree = Tree::new(model, rerooted)?;
     let mut graph = Graph::new();
     let data = TreeData::new(&mut graph, &tree, mode);
@@ -134,7 +134,7 @@ pub(crate) fn derive_rooted(
         bias: user(&rec.bias),
         velocities: rec.velocities,
     };
-    let mut dynamics = Dynamics {
+    let mut dynamics = Derivation {
         graph,
         dof: tree.dof,
         mass: user_matrix(&mass),
@@ -169,7 +169,7 @@ pub(crate) fn derive_rooted(
 
 /// Keep the recursion's `C` (`recursive`) unless the differentiated one already in
 /// `dynamics` (expanded strategy) needs fewer operations.
-fn choose_coriolis(dynamics: &mut Dynamics, recursive: Vec<Vec<Id>>) {
+fn choose_coriolis(dynamics: &mut Derivation, recursive: Vec<Vec<Id>>) {
     let g = &dynamics.graph;
     let ops = |m: &[Vec<Id>]| {
         let flat: Vec<Id> = m.iter().flatten().copied().collect();
@@ -192,7 +192,7 @@ fn to_user_order<T: Clone>(user_index: &[usize], v: &[T]) -> Vec<T> {
 
 /// Keep the expanded (Fourier) form of `H` when it evaluates in fewer operations, or when
 /// the manifest asks for it (an error if it cannot be formed).
-fn choose_mass_form(dynamics: &mut Dynamics, model: &Model, mode: Mode) -> Result<()> {
+fn choose_mass_form(dynamics: &mut Derivation, model: &Model, mode: Mode) -> Result<()> {
     let choice = model.strategy;
     if choice == StrategyChoice::Recursive {
         return Ok(());

@@ -264,7 +264,7 @@ pub(crate) fn reroot(model: &Model, root: usize) -> Rerooted {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::derive::{derive_rooted, Dynamics, Mode};
+    use crate::derive::{derive_rooted, Derivation, Mode};
     use crate::expr::{Env, Id};
     use crate::model::{from_urdf_str, Attitude, Base};
 
@@ -301,7 +301,7 @@ mod tests {
     }
 
     /// Every output of the derivation, evaluated at one state.
-    fn outputs(d: &Dynamics, params: &[f64], x: &[[f64; 5]; 4]) -> Vec<f64> {
+    fn outputs(d: &Derivation, params: &[f64], x: &[[f64; 5]; 4]) -> Vec<f64> {
         let mut roots: Vec<Id> = d.mass.iter().flatten().copied().collect();
         roots.extend(d.coriolis.iter().flatten());
         roots.extend(&d.inverse);
@@ -350,7 +350,7 @@ mod tests {
                 assert_eq!(rr.model.bodies[0].name, model.bodies[root].name);
                 let alt = derive_rooted(&rr.model, mode, Some(&rr)).unwrap();
                 assert_eq!(alt.root.as_deref(), Some(model.bodies[root].name.as_str()));
-                let names = |d: &Dynamics| -> Vec<String> {
+                let names = |d: &Derivation| -> Vec<String> {
                     d.leaf_jacobians.iter().map(|(n, _)| n.clone()).collect()
                 };
                 assert_eq!(names(&alt), names(&base));
