@@ -13,7 +13,7 @@
 //! times `mass_matrix`, `coriolis_matrix` and `mass_and_coriolis` on 64 pseudo-random
 //! states (median of batches).
 
-use fxt_codegen::{emit, model};
+use fxt_codegen::{derive, emit, model};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
@@ -124,7 +124,7 @@ fn main() {
                 continue;
             }
         };
-        let derived = emit::derive_all(&m).expect("derive");
+        let derived = derive::derive_all(&m).expect("derive");
         let tokens = emit::emit_module(&m, &derived, &emit::EmitOptions::default()).expect("emit");
         let source = emit::format_file(tokens, &m.name).expect("format");
         let gen_s = t.elapsed().as_secs_f64();

@@ -6,7 +6,7 @@
 //! escapes quotes, backslashes and control characters), so a hostile link name cannot
 //! inject code.
 
-use crate::derive::{self, Derivation, Mode, Strategy};
+use crate::derive::{Derivation, Derived, Strategy};
 use crate::error::{Error, Result};
 use crate::expr::{Graph, Id, Node, Var};
 use crate::model::{Base, JointKind, Model};
@@ -27,20 +27,6 @@ impl Default for EmitOptions {
             runtime: "::fxt_control".into(),
         }
     }
-}
-
-/// Everything derived for one model: both variants.
-pub struct Derived {
-    pub parametric: Derivation,
-    pub specialized: Derivation,
-}
-
-/// Derive both variants of a model.
-pub fn derive_all(model: &Model) -> Result<Derived> {
-    Ok(Derived {
-        parametric: derive::derive(model, Mode::Parametric)?,
-        specialized: derive::derive(model, Mode::Specialized)?,
-    })
 }
 
 /// Operation counts of one variant, per generated function (what one call evaluates).

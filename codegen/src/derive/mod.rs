@@ -70,6 +70,21 @@ use reroot::Rerooted;
 use sym::Sym;
 use tree::{Tree, TreeData};
 
+/// Everything derived for one model: both variants, which the emitted module holds as
+/// `Model` (parametric) and `Specialized`.
+pub struct Derived {
+    pub parametric: Derivation,
+    pub specialized: Derivation,
+}
+
+/// Derive both variants of a model.
+pub fn derive_all(model: &Model) -> Result<Derived> {
+    Ok(Derived {
+        parametric: derive(model, Mode::Parametric)?,
+        specialized: derive(model, Mode::Specialized)?,
+    })
+}
+
 /// Derive the dynamics of `model` in the given mode.
 pub fn derive(model: &Model, mode: Mode) -> Result<Derivation> {
     let original = derive_rooted(model, mode, None)?;
