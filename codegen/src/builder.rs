@@ -193,7 +193,7 @@ fn urdf_of(manifest: &Path) -> Option<PathBuf> {
 }
 
 /// Derive and emit one model as formatted Rust source.
-pub fn generate_source(m: &model::Model, options: &EmitOptions) -> Result<String> {
+pub fn generate_source(m: &model::Robot, options: &EmitOptions) -> Result<String> {
     let derived = derive::derive_all(m)?;
     let tokens = emit::emit_module(m, &derived, options)?;
     let mut text = String::from(

@@ -9,7 +9,7 @@
 use crate::derive::{Derivation, Derived, Strategy};
 use crate::error::{Error, Result};
 use crate::expr::{Graph, Id, Node, Var};
-use crate::model::{Base, JointKind, Model};
+use crate::model::{Base, JointKind, Robot};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
 use std::collections::HashMap;
@@ -621,7 +621,7 @@ fn doc(s: &str) -> TokenStream {
 }
 
 /// Emit the Rust module for one model.
-pub fn emit_module(model: &Model, derived: &Derived, opts: &EmitOptions) -> Result<TokenStream> {
+pub fn emit_module(model: &Robot, derived: &Derived, opts: &EmitOptions) -> Result<TokenStream> {
     let runtime: syn::Path = syn::parse_str(&opts.runtime).map_err(|e| Error::Emit {
         model: model.name.clone(),
         message: format!("runtime path {:?}: {e}", opts.runtime),
@@ -911,7 +911,7 @@ pub fn emit_module(model: &Model, derived: &Derived, opts: &EmitOptions) -> Resu
 
 /// `CoordinateInfo` literals of every coordinate (names and numbers as data: escaped
 /// string literals and f64 literals, never pasted tokens).
-fn coordinate_info(model: &Model, runtime: &syn::Path) -> Vec<TokenStream> {
+fn coordinate_info(model: &Robot, runtime: &syn::Path) -> Vec<TokenStream> {
     let opt = |v: Option<f64>| match v {
         Some(x) => {
             let x = lit_f64(x);
@@ -949,7 +949,7 @@ fn coordinate_info(model: &Model, runtime: &syn::Path) -> Vec<TokenStream> {
 }
 
 /// Indices of mass and inertia-tensor parameters (for `with_inertia_scaled`).
-fn inertial_param_ids(model: &Model) -> Vec<usize> {
+fn inertial_param_ids(model: &Robot) -> Vec<usize> {
     let mut ids = Vec::new();
     for b in &model.bodies {
         for part in &b.parts {

@@ -45,7 +45,7 @@ fn write(dir: &std::path::Path, name: &str, urdf: &str, extra: &str) -> std::pat
 }
 
 /// H and C (row-major, concatenated) at one state, from the symbolic form.
-fn h_and_c(m: &model::Model, q: &[f64], qd: &[f64]) -> (Vec<f64>, usize) {
+fn h_and_c(m: &model::Robot, q: &[f64], qd: &[f64]) -> (Vec<f64>, usize) {
     let d = derive(m, Mode::Specialized).unwrap();
     let mut roots: Vec<_> = d.mass.iter().flatten().copied().collect();
     roots.extend(d.coriolis.iter().flatten().copied());

@@ -149,7 +149,7 @@ fn matrix_text(name: &str, m: &[Vec<f64>]) -> String {
 }
 
 /// The closed form of H and C as text.
-fn show(m: &model::Model) -> Result<String, fxt_codegen::Error> {
+fn show(m: &model::Robot) -> Result<String, fxt_codegen::Error> {
     use std::fmt::Write;
     let mut d = derive::derive(m, derive::Mode::Specialized)?;
     let n = d.dof;

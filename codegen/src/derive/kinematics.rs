@@ -7,7 +7,7 @@ use super::sym::{Composite, Sym, Twist, M3, V3};
 use super::tree::Tree;
 use crate::expr::{Id, Var};
 use crate::linalg::Vec3;
-use crate::model::{Base, Body, JointKind, Model};
+use crate::model::{Base, Body, JointKind, Robot};
 
 /// The base velocity basis, as unit twists fixed in the base frame: the kept directions
 /// (the planar attitude, when actuated), then the eliminated ones, translations first.
@@ -159,7 +159,7 @@ fn frames(
 /// keeps the congruence cheap, which an inertia about the body origin, made dense by the
 /// shift, would not.) The root, and a massless body, are summed about the body origin
 /// instead.
-fn body_inertias(s: &mut Sym, model: &Model, par: &[Id], rot: &[M3], pos: &[V3]) -> Vec<Composite> {
+fn body_inertias(s: &mut Sym, model: &Robot, par: &[Id], rot: &[M3], pos: &[V3]) -> Vec<Composite> {
     let mut out = Vec::with_capacity(model.bodies.len());
     for (k, body) in model.bodies.iter().enumerate() {
         let parts = BodyParts::new(s, body, par);
@@ -268,7 +268,7 @@ impl BodyParts {
 
 /// Subtree (composite) inertias: each body's plus those of its descendants (children come
 /// after parents in the body order, so one backward sweep sums them).
-fn subtree_composites(s: &mut Sym, model: &Model, body_world: &[Composite]) -> Vec<Composite> {
+fn subtree_composites(s: &mut Sym, model: &Robot, body_world: &[Composite]) -> Vec<Composite> {
     let nb = model.bodies.len();
     let mut comp = body_world.to_vec();
     for k in (1..nb).rev() {

@@ -1,5 +1,5 @@
 #![allow(clippy::needless_range_loop)] // index loops mirror the matrix formulas
-//! Symbolic derivation of the reduced dynamics of a [`Model`] on an expression [`Graph`].
+//! Symbolic derivation of the reduced dynamics of a [`Robot`] on an expression [`Graph`].
 //!
 //! The passes share one `tree::Tree` (the structure, computed once from the model) and
 //! one `tree::TreeData` (the symbolic kinematics, computed once on the graph), in the
@@ -64,7 +64,7 @@ mod tree;
 
 use crate::error::{Error, Result};
 use crate::expr::{Graph, Id};
-use crate::model::{Attitude, Base, Model, StrategyChoice};
+use crate::model::{Attitude, Base, Robot, StrategyChoice};
 pub use derivation::{Derivation, Mode, Strategy};
 use reroot::Rerooted;
 use sym::Sym;
@@ -78,7 +78,7 @@ pub struct Derived {
 }
 
 /// Derive both variants of a model.
-pub fn derive_all(model: &Model) -> Result<Derived> {
+pub fn derive_all(model: &Robot) -> Result<Derived> {
     Ok(Derived {
         parametric: derive(model, Mode::Parametric)?,
         specialized: derive(model, Mode::Specialized)?,
@@ -86,7 +86,7 @@ pub fn derive_all(model: &Model) -> Result<Derived> {
 }
 
 /// Derive the dynamics of `model` in the given mode.
-pub fn derive(model: &Model, mode: Mode) -> Result<Derivation> {
+pub fn derive(model: &Robot, mode: Mode) -> Result<Derivation> {
     let original = derive_rooted(model, mode, None)?;
     // A spatial base with a free attitude: the reduced model does not depend on which
     // body is the root, and rooting at the tree's centre shortens every chain. Both
@@ -120,7 +120,7 @@ pub fn derive(model: &Model, mode: Mode) -> Result<Derivation> {
 /// and the base twist and the generalized Jacobians are expressed in the original base
 /// frame.
 pub(crate) fn derive_rooted(
-    model: &Model,
+    model: &Robot,
     mode: Mode,
     rerooted: Option<&Rerooted>,
 ) -> Result<Derivation> {
@@ -207,7 +207,7 @@ fn to_user_order<T: Clone>(user_index: &[usize], v: &[T]) -> Vec<T> {
 
 /// Keep the expanded (Fourier) form of `H` when it evaluates in fewer operations, or when
 /// the manifest asks for it (an error if it cannot be formed).
-fn choose_mass_form(dynamics: &mut Derivation, model: &Model, mode: Mode) -> Result<()> {
+fn choose_mass_form(dynamics: &mut Derivation, model: &Robot, mode: Mode) -> Result<()> {
     let choice = model.strategy;
     if choice == StrategyChoice::Recursive {
         return Ok(());

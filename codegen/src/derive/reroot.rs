@@ -21,7 +21,7 @@
 //! angle of the child relative to the parent in the URDF's sense).
 
 use crate::linalg::{mat_mul, transpose, Mat3, IDENTITY};
-use crate::model::{Body, Model, MovableJoint, Offset, Part};
+use crate::model::{Body, MovableJoint, Offset, Part, Robot};
 
 /// A constant frame transform `T(translation, rotation)`: `x ↦ rotation·x + translation`.
 #[derive(Clone, Debug)]
@@ -73,7 +73,7 @@ impl Transform {
 /// A model re-rooted at another body, and how to map its results back.
 pub(crate) struct Rerooted {
     /// The same system with `bodies[0]` the new root (DFS order from it).
-    pub model: Model,
+    pub model: Robot,
     /// `coord[k]` (k ≥ 1): the original joint coordinate that body `k`'s joint moves.
     pub coord: Vec<usize>,
     /// Index (in `model`) of the original base body.
@@ -86,7 +86,7 @@ pub(crate) struct Rerooted {
 
 /// Depth sum `Σ_k depth(k)` of the tree when rooted at each body (the derivation's cost
 /// grows with it); returns the body with the smallest sum (the original base on ties).
-pub(crate) fn centre(model: &Model) -> usize {
+pub(crate) fn centre(model: &Robot) -> usize {
     let nb = model.bodies.len();
     let adj = adjacency(model);
     let mut best = (usize::MAX, 0);
@@ -112,13 +112,13 @@ pub(crate) fn centre(model: &Model) -> usize {
 }
 
 /// Bodies without children (in `model`'s order).
-pub(crate) fn leaves(model: &Model) -> Vec<usize> {
+pub(crate) fn leaves(model: &Robot) -> Vec<usize> {
     (1..model.bodies.len())
         .filter(|&k| !model.bodies.iter().any(|b| b.parent == Some(k)))
         .collect()
 }
 
-fn adjacency(model: &Model) -> Vec<Vec<usize>> {
+fn adjacency(model: &Robot) -> Vec<Vec<usize>> {
     let nb = model.bodies.len();
     let mut adj = vec![Vec::new(); nb];
     for (k, b) in model.bodies.iter().enumerate() {
@@ -134,7 +134,7 @@ fn adjacency(model: &Model) -> Vec<Vec<usize>> {
 }
 
 /// Re-root `model` (a free-floating tree) at body `root`.
-pub(crate) fn reroot(model: &Model, root: usize) -> Rerooted {
+pub(crate) fn reroot(model: &Robot, root: usize) -> Rerooted {
     let nb = model.bodies.len();
     let bodies = &model.bodies;
     // Path from the root up to the original base; `toward_root[b]` is the path body below b.
@@ -288,7 +288,7 @@ mod tests {
   <joint name="jb2" type="revolute"><parent link="b1"/><child link="b2"/><origin xyz="0 0.4 0.1" rpy="0.1 0.2 0.3"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
 </robot>"#;
 
-    fn tree() -> Model {
+    fn tree() -> Robot {
         from_urdf_str(
             "tree",
             TREE,

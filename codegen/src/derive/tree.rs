@@ -1,6 +1,6 @@
 //! What the derivation passes share, split as in Pinocchio's model/data: [`Tree`] is the
 //! structure (bodies, ancestry, which base directions are kept or eliminated, how
-//! coordinates are numbered), computed once from the [`Model`]; [`TreeData`] holds the
+//! coordinates are numbered), computed once from the [`Robot`]; [`TreeData`] holds the
 //! symbolic quantities computed once on the graph (parameters, base directions,
 //! kinematics) that the later passes read.
 
@@ -10,11 +10,11 @@ use super::reroot::Rerooted;
 use super::sym::{Sym, Twist};
 use crate::error::{Error, Result};
 use crate::expr::{Graph, Id};
-use crate::model::{Attitude, Base, Model};
+use crate::model::{Attitude, Base, Robot};
 
 /// The structure of the tree being derived (from `model.bodies[0]`, its root).
 pub(super) struct Tree<'m> {
-    pub model: &'m Model,
+    pub model: &'m Robot,
     /// Base velocity directions kept as coordinates (the planar attitude when actuated).
     pub n_kept_base: usize,
     /// Base velocity directions eliminated by zero momentum (translations first).
@@ -32,7 +32,7 @@ pub(super) struct Tree<'m> {
 impl<'m> Tree<'m> {
     /// The tree of `model`; with `rerooted`, `model` is a re-rooted copy whose joint
     /// coordinates map back to the original order.
-    pub fn new(model: &'m Model, rerooted: Option<&Rerooted>) -> Result<Self> {
+    pub fn new(model: &'m Robot, rerooted: Option<&Rerooted>) -> Result<Self> {
         let nb = model.bodies.len();
         let (n_kept_base, n_elim_base) = match (model.base, &model.planar) {
             (Base::Fixed { .. }, _) => (0, 0),
@@ -184,7 +184,7 @@ impl TreeData {
     }
 }
 
-fn spatial_actuated(model: &Model) -> Error {
+fn spatial_actuated(model: &Robot) -> Error {
     Error::Derivation {
         path: model.manifest_path.clone(),
         message: format!(

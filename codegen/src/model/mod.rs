@@ -1,5 +1,5 @@
 //! Model files: the manifest (`<name>.toml`) and its URDF, parsed and validated into a
-//! [`Model`] — a tree of moving bodies (fixed joints merged), a table of numeric
+//! [`Robot`] — a tree of moving bodies (fixed joints merged), a table of numeric
 //! parameters, and the coordinates in FXT's order.
 //!
 //! Reading goes: the manifest (`manifest`), the link tree (`tree`: names, one root, no
@@ -74,7 +74,7 @@ pub enum JointKind {
     Prismatic,
 }
 
-/// Index into [`Model::params`].
+/// Index into [`Robot::params`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct ParamId(pub usize);
 
@@ -164,9 +164,11 @@ pub struct Plane {
     pub w: Vec3,
 }
 
-/// A validated model, ready for derivation.
+/// A validated model, ready for derivation: the robot's tree of moving bodies, its
+/// parameters and coordinates. The generated `Model` struct, the user-facing dynamics, is
+/// emitted from it.
 #[derive(Clone, Debug)]
-pub struct Model {
+pub struct Robot {
     /// Model name: the manifest's file stem.
     pub name: String,
     /// Module identifier derived from `name`.
@@ -205,7 +207,7 @@ fn sha256_hex(parts: &[&[u8]]) -> String {
     h.finalize().iter().map(|b| format!("{b:02x}")).collect()
 }
 
-impl Model {
+impl Robot {
     /// Number of movable joints.
     pub fn joint_count(&self) -> usize {
         self.bodies.len() - 1
@@ -230,7 +232,7 @@ impl Model {
         names
     }
 
-    /// Kind and `<limit>` of each coordinate, in [`Model::coordinate_names`] order (a
+    /// Kind and `<limit>` of each coordinate, in [`Robot::coordinate_names`] order (a
     /// planar base attitude is an unlimited angle).
     pub fn coordinate_limits(&self) -> Vec<(JointKind, JointLimits)> {
         let mut out = Vec::new();
@@ -259,7 +261,7 @@ impl Model {
 }
 
 /// Load a manifest and its URDF and validate them.
-pub fn load(manifest_path: impl AsRef<Path>) -> Result<Model> {
+pub fn load(manifest_path: impl AsRef<Path>) -> Result<Robot> {
     let manifest_path = manifest_path.as_ref().to_path_buf();
     let manifest = manifest::Manifest::read(&manifest_path)?;
     let urdf_path = manifest.urdf_path;
@@ -286,7 +288,7 @@ pub fn load(manifest_path: impl AsRef<Path>) -> Result<Model> {
 }
 
 /// Parse and validate a URDF given as text. `path` is used in messages only.
-pub fn from_urdf_str(name: &str, text: &str, path: &Path, base: Base) -> Result<Model> {
+pub fn from_urdf_str(name: &str, text: &str, path: &Path, base: Base) -> Result<Robot> {
     from_urdf_str_with(name, text, path, base, linalg::DEFAULT_ANGLE_TOLERANCE)
 }
 
@@ -297,7 +299,7 @@ pub fn from_urdf_str_with(
     path: &Path,
     base: Base,
     tol: f64,
-) -> Result<Model> {
+) -> Result<Robot> {
     let with_inertial = links::with_inertial(text, path)?;
     let robot = urdf_rs::read_from_string(text).map_err(|e| Error::UrdfSyntax {
         path: path.to_path_buf(),
@@ -309,7 +311,7 @@ pub fn from_urdf_str_with(
         params,
         snapped,
     } = merge::bodies(&robot, &tree, &with_inertial, base, tol, path)?;
-    let mut model = Model {
+    let mut model = Robot {
         name: name.to_string(),
         module: module_ident(name),
         manifest_path: PathBuf::new(),

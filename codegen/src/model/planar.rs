@@ -1,11 +1,11 @@
 //! Planar detection: a model whose joints all move in one plane is reduced to the planar
 //! base coordinates (x, y, θ) and its dynamics see only the in-plane quantities.
 
-use super::{JointKind, Model, Offset, Plane};
+use super::{JointKind, Offset, Plane, Robot};
 use crate::linalg::{self, Vec3};
 
 /// Numeric value of an offset list.
-fn offset_value(model: &Model, offs: &[Offset]) -> Vec3 {
+fn offset_value(model: &Robot, offs: &[Offset]) -> Vec3 {
     let mut p = [0.0; 3];
     for o in offs {
         let v = o.xyz.map(|id| model.params[id.0].value);
@@ -21,7 +21,7 @@ fn offset_value(model: &Model, offs: &[Offset]) -> Vec3 {
 /// revolute axis), every prismatic axis ⊥ n̂, every joint offset ⊥ n̂ — all in the base
 /// frame at q = 0, with tolerance 1e-9. The in-plane basis is `u` (the base's x axis
 /// projected into the plane, or its y axis when x is nearly ∥ n̂) and `w = n̂ × u`.
-pub(super) fn detect_plane(model: &Model) -> Option<Plane> {
+pub(super) fn detect_plane(model: &Robot) -> Option<Plane> {
     const TOL: f64 = 1e-9;
     // Orientation of every body frame in the base frame at q = 0.
     let mut rot = vec![linalg::IDENTITY; model.bodies.len()];

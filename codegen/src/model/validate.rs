@@ -1,7 +1,7 @@
 //! Checks of the numbers a URDF gives: finite values, physical masses and inertia tensors.
 //! Each failure is an [`Error::Model`] naming the file, the element and the values.
 
-use super::{Base, Model};
+use super::{Base, Robot};
 use crate::error::{Error, Result};
 use crate::linalg;
 use std::path::Path;
@@ -92,7 +92,7 @@ pub(super) fn inertia_tensor(path: &Path, link: &str, mass: f64, c: &[f64; 6]) -
 
 /// Every moving body (each body with a joint, and a free-floating base) has mass: the sum
 /// over the links merged into it is positive.
-pub(super) fn body_masses(model: &Model, path: &Path) -> Result<()> {
+pub(super) fn body_masses(model: &Robot, path: &Path) -> Result<()> {
     for (k, b) in model.bodies.iter().enumerate() {
         let body_mass: f64 = b
             .parts
