@@ -6,19 +6,28 @@
 //! escapes quotes, backslashes and control characters), so a hostile link name cannot
 //! inject code.
 
+//!
+//! One emitter per item of the module, each in its submodule: the module doc
+//! (`module_doc`), the constants, `Params` and `Generated` (`items`), `Model` and
+//! `Specialized` (`variants`), and each of their dynamics functions (`methods`), whose
+//! straight-line bodies come from `straight_line`; [`emit_module`] assembles them.
+
 mod items;
 mod methods;
+mod module_doc;
 mod stats;
 mod straight_line;
+mod variants;
 
+use crate::derive::Derived;
 use crate::error::{Error, Result};
 use crate::expr::{Graph, Id};
-use proc_macro2::{Literal, TokenStream};
+use crate::model::Robot;
+use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::quote;
 use std::collections::HashMap;
 use straight_line::body;
 
-pub use items::emit_module;
 pub use methods::DISPATCH_MIN_OPS;
 pub use stats::{stats, Stats};
 
@@ -49,6 +58,36 @@ fn ops_sentence(n: usize) -> String {
 fn doc(s: &str) -> TokenStream {
     let lit = Literal::string(s);
     quote!(#[doc = #lit])
+}
+
+/// Emit the Rust module for one model: its doc, constants, `Params`, `Model`,
+/// `Specialized` and `Generated`, each from its own emitter.
+pub fn emit_module(model: &Robot, derived: &Derived, opts: &EmitOptions) -> Result<TokenStream> {
+    let runtime: syn::Path = syn::parse_str(&opts.runtime).map_err(|e| Error::Emit {
+        model: model.name.clone(),
+        message: format!("runtime path {:?}: {e}", opts.runtime),
+    })?;
+    let mod_ident = Ident::new(&model.module, Span::call_site());
+    let constants = items::constants(model, derived, &runtime);
+    let params = items::params_struct(model);
+    let parametric = variants::parametric_model(&derived.parametric, &runtime).tokens;
+    let specialized = variants::specialized_model(&derived.specialized, &runtime);
+    let generated = items::generated_marker(model, &runtime);
+    let module_doc = module_doc::module_doc(model, &derived.specialized, &specialized.ops);
+    let specialized = specialized.tokens;
+    Ok(quote! {
+        #module_doc
+        #[allow(clippy::all, clippy::pedantic, unused_variables, unused_parens, dead_code, non_snake_case, clippy::excessive_precision)]
+        pub mod #mod_ident {
+            use #runtime::{Dynamics, SingularInertia};
+
+            #constants
+            #params
+            #parametric
+            #specialized
+            #generated
+        }
+    })
 }
 
 /// Format a token stream as a Rust file with prettyplease (after checking it parses).
