@@ -136,83 +136,22 @@ fn adjacency(model: &Robot) -> Vec<Vec<usize>> {
 /// Re-root `model` (a free-floating tree) at body `root`.
 pub(crate) fn reroot(model: &Robot, root: usize) -> Rerooted {
     let nb = model.bodies.len();
-    let bodies = &model.bodies;
-    // Path from the root up to the original base; `toward_root[b]` is the path body below b.
-    let mut on_path = vec![false; nb];
-    let mut toward_root: Vec<Option<usize>> = vec![None; nb];
-    let mut b = root;
-    on_path[b] = true;
-    while let Some(p) = bodies[b].parent {
-        on_path[p] = true;
-        toward_root[p] = Some(b);
-        b = p;
-    }
+    let toward_root = path_to_root(model, root);
     // `offset[b]`: the original frame of body b in its new frame (identity off the path).
     let offset: Vec<Transform> = (0..nb)
         .map(|b| match toward_root[b] {
             Some(n) => {
-                let j = bodies[n].joint.as_ref().expect("joint");
+                let j = model.bodies[n].joint.as_ref().expect("joint");
                 Transform::inverse_of(&j.rotation, &j.translation)
             }
             None => Transform::identity(),
         })
         .collect();
-    // New parent and joint of every body (old indices).
-    let mut new_parent: Vec<Option<usize>> = vec![None; nb];
-    let mut new_joint: Vec<Option<(MovableJoint, usize)>> = vec![None; nb];
-    for b in 0..nb {
-        if b == root {
-            continue;
-        }
-        if let Some(n) = toward_root[b] {
-            // Reversed joint: F_b = F'_n · O_n · R(−a, q) · O_b.
-            let j = bodies[n].joint.as_ref().expect("joint");
-            let origin = &offset[n];
-            new_parent[b] = Some(n);
-            new_joint[b] = Some((
-                MovableJoint {
-                    name: j.name.clone(),
-                    kind: j.kind,
-                    axis: j.axis.map(|x| -x),
-                    rotation: origin.rotation,
-                    translation: origin.translation.clone(),
-                    limits: j.limits,
-                },
-                n - 1,
-            ));
-        } else {
-            let p = bodies[b].parent.expect("parent");
-            let j = bodies[b].joint.as_ref().expect("joint");
-            let origin = offset[p].then(&j.rotation, &j.translation);
-            new_parent[b] = Some(p);
-            new_joint[b] = Some((
-                MovableJoint {
-                    name: j.name.clone(),
-                    kind: j.kind,
-                    axis: j.axis,
-                    rotation: origin.rotation,
-                    translation: origin.translation,
-                    limits: j.limits,
-                },
-                b - 1,
-            ));
-        }
-    }
-    // DFS order from the root (children in original index order).
-    let mut children = vec![Vec::new(); nb];
-    for (b, p) in new_parent.iter().enumerate() {
-        if let Some(p) = *p {
-            children[p].push(b);
-        }
-    }
-    let mut order = Vec::with_capacity(nb);
-    let mut stack = vec![root];
-    while let Some(b) = stack.pop() {
-        order.push(b);
-        for &c in children[b].iter().rev() {
-            stack.push(c);
-        }
-    }
+    // New parent and joint of every body (old indices); none for the root.
+    let links: Vec<Option<NewLink>> = (0..nb)
+        .map(|b| (b != root).then(|| new_link(model, b, &toward_root, &offset)))
+        .collect();
+    let order = depth_first(root, &links);
     let mut new_index = vec![0; nb];
     for (k, &b) in order.iter().enumerate() {
         new_index[b] = k;
@@ -222,30 +161,15 @@ pub(crate) fn reroot(model: &Robot, root: usize) -> Rerooted {
         .iter()
         .enumerate()
         .map(|(k, &b)| {
-            let body = &bodies[b];
-            let o = &offset[b];
-            let parts = body
-                .parts
-                .iter()
-                .map(|p| {
-                    let t = o.then(&p.rotation, &p.translation);
-                    Part {
-                        link: p.link.clone(),
-                        rotation: t.rotation,
-                        translation: t.translation,
-                        inertial: p.inertial.clone(),
-                    }
-                })
-                .collect();
-            let joint = new_joint[b].clone().map(|(j, c)| {
-                coord[k] = c;
-                j
-            });
+            let link = links[b].as_ref();
+            if let Some(l) = link {
+                coord[k] = l.coordinate;
+            }
             Body {
-                name: body.name.clone(),
-                parent: new_parent[b].map(|p| new_index[p]),
-                joint,
-                parts,
+                name: model.bodies[b].name.clone(),
+                parent: link.map(|l| new_index[l.parent]),
+                joint: link.map(|l| l.joint.clone()),
+                parts: reframed_parts(&model.bodies[b], &offset[b]),
             }
         })
         .collect();
@@ -259,6 +183,108 @@ pub(crate) fn reroot(model: &Robot, root: usize) -> Rerooted {
         base_frame: offset[0].clone(),
         leaves,
     }
+}
+
+/// `toward_root[b]`: for each body on the path from `root` up to the original base
+/// (except `root`), the path body below it, towards `root`; `None` off the path.
+fn path_to_root(model: &Robot, root: usize) -> Vec<Option<usize>> {
+    let mut toward_root = vec![None; model.bodies.len()];
+    let mut b = root;
+    while let Some(p) = model.bodies[b].parent {
+        toward_root[p] = Some(b);
+        b = p;
+    }
+    toward_root
+}
+
+/// A body's parent (old index), its joint to it, and the original coordinate the joint
+/// moves, in the re-rooted tree.
+struct NewLink {
+    parent: usize,
+    joint: MovableJoint,
+    coordinate: usize,
+}
+
+/// Body `b`'s link to its new parent, in the tree rooted where the `toward_root` path
+/// ends: on the path, the reversed joint to the path body below it; elsewhere its own joint,
+/// re-expressed in its parent's new frame.
+fn new_link(
+    model: &Robot,
+    b: usize,
+    toward_root: &[Option<usize>],
+    offset: &[Transform],
+) -> NewLink {
+    let bodies = &model.bodies;
+    if let Some(n) = toward_root[b] {
+        // Reversed joint: F_b = F'_n · O_n · R(−a, q) · O_b.
+        let j = bodies[n].joint.as_ref().expect("joint");
+        let origin = &offset[n];
+        NewLink {
+            parent: n,
+            joint: MovableJoint {
+                name: j.name.clone(),
+                kind: j.kind,
+                axis: j.axis.map(|x| -x),
+                rotation: origin.rotation,
+                translation: origin.translation.clone(),
+                limits: j.limits,
+            },
+            coordinate: n - 1,
+        }
+    } else {
+        let p = bodies[b].parent.expect("parent");
+        let j = bodies[b].joint.as_ref().expect("joint");
+        let origin = offset[p].then(&j.rotation, &j.translation);
+        NewLink {
+            parent: p,
+            joint: MovableJoint {
+                name: j.name.clone(),
+                kind: j.kind,
+                axis: j.axis,
+                rotation: origin.rotation,
+                translation: origin.translation,
+                limits: j.limits,
+            },
+            coordinate: b - 1,
+        }
+    }
+}
+
+/// The bodies in depth-first order from `root` over the new parent links (children in
+/// original index order).
+fn depth_first(root: usize, links: &[Option<NewLink>]) -> Vec<usize> {
+    let nb = links.len();
+    let mut children = vec![Vec::new(); nb];
+    for (b, link) in links.iter().enumerate() {
+        if let Some(l) = link {
+            children[l.parent].push(b);
+        }
+    }
+    let mut order = Vec::with_capacity(nb);
+    let mut stack = vec![root];
+    while let Some(b) = stack.pop() {
+        order.push(b);
+        for &c in children[b].iter().rev() {
+            stack.push(c);
+        }
+    }
+    order
+}
+
+/// The links of `body` re-expressed in its new frame, `o` being its original frame there.
+fn reframed_parts(body: &Body, o: &Transform) -> Vec<Part> {
+    body.parts
+        .iter()
+        .map(|p| {
+            let t = o.then(&p.rotation, &p.translation);
+            Part {
+                link: p.link.clone(),
+                rotation: t.rotation,
+                translation: t.translation,
+                inertial: p.inertial.clone(),
+            }
+        })
+        .collect()
 }
 
 #[cfg(test)]
