@@ -371,59 +371,10 @@ pub fn render(
         )
     });
     for key in keys {
-        let coeff = &p.terms[key];
         let (f, is_sin) = key;
-        let harmonic = if f.iter().all(|&x| x == 0) {
-            String::new()
-        } else {
-            let mut arg = String::new();
-            for (i, &k) in f.iter().enumerate() {
-                if k == 0 {
-                    continue;
-                }
-                let sign = if k < 0 {
-                    " − "
-                } else if arg.is_empty() {
-                    ""
-                } else {
-                    " + "
-                };
-                let mag = k.unsigned_abs();
-                let _ = write!(
-                    arg,
-                    "{}{}{}",
-                    if arg.is_empty() && k < 0 { "−" } else { sign },
-                    if mag == 1 {
-                        String::new()
-                    } else {
-                        format!("{mag}")
-                    },
-                    names[i]
-                );
-            }
-            format!("{}({})", if *is_sin { "sin" } else { "cos" }, arg)
-        };
-        let mono_str = |m: &Monomial| -> String {
-            m.iter()
-                .map(|&(a, pw)| {
-                    let s = match graph.node(a) {
-                        Node::Var(Var::Q(i)) => names[i as usize].clone(),
-                        Node::Var(Var::Qd(i)) => dnames[i as usize].clone(),
-                        _ => atom(a),
-                    };
-                    if pw == 1 {
-                        s
-                    } else {
-                        format!("{s}^{pw}")
-                    }
-                })
-                .collect::<Vec<_>>()
-                .join("·")
-        };
-        let single = coeff.len() == 1;
-        for (m, &c) in coeff {
+        let harmonic = harmonic_text(f, *is_sin, names);
+        for (m, &c) in &p.terms[key] {
             let neg = c < 0.0;
-            let mag = c.abs();
             let sep = if out.is_empty() {
                 if neg {
                     "−"
@@ -435,26 +386,8 @@ pub fn render(
             } else {
                 " + "
             };
-            let ms = mono_str(m);
-            let mut body = String::new();
-            if ms.is_empty() || mag != 1.0 {
-                body.push_str(&fmt_num(mag));
-            }
-            if !ms.is_empty() {
-                if !body.is_empty() {
-                    body.push('·');
-                }
-                body.push_str(&ms);
-            }
-            if !harmonic.is_empty() {
-                if body == "1" {
-                    body.clear();
-                } else {
-                    body.push('·');
-                }
-                body.push_str(&harmonic);
-            }
-            let _ = single;
+            let monomial = monomial_text(m, graph, names, dnames, atom);
+            let body = term_text(c.abs(), &monomial, &harmonic);
             let _ = write!(out, "{sep}{body}");
         }
     }
@@ -462,6 +395,89 @@ pub fn render(
         out.push('0');
     }
     out
+}
+
+/// `cos(…)` or `sin(…)` of the frequency vector `f` over the coordinates `names`, such as
+/// `cos(θ₁ − 2θ₂)`; empty for the constant harmonic.
+fn harmonic_text(f: &[i32], is_sin: bool, names: &[String]) -> String {
+    if f.iter().all(|&x| x == 0) {
+        return String::new();
+    }
+    let mut arg = String::new();
+    for (i, &k) in f.iter().enumerate() {
+        if k == 0 {
+            continue;
+        }
+        let sign = if k < 0 {
+            " − "
+        } else if arg.is_empty() {
+            ""
+        } else {
+            " + "
+        };
+        let mag = k.unsigned_abs();
+        let _ = write!(
+            arg,
+            "{}{}{}",
+            if arg.is_empty() && k < 0 { "−" } else { sign },
+            if mag == 1 {
+                String::new()
+            } else {
+                format!("{mag}")
+            },
+            names[i]
+        );
+    }
+    format!("{}({})", if is_sin { "sin" } else { "cos" }, arg)
+}
+
+/// A monomial as `a·b^2`: coordinates by `names`, rates by `dnames`, other atoms by `atom`.
+fn monomial_text(
+    m: &Monomial,
+    graph: &Graph,
+    names: &[String],
+    dnames: &[String],
+    atom: &dyn Fn(Id) -> String,
+) -> String {
+    m.iter()
+        .map(|&(a, pw)| {
+            let s = match graph.node(a) {
+                Node::Var(Var::Q(i)) => names[i as usize].clone(),
+                Node::Var(Var::Qd(i)) => dnames[i as usize].clone(),
+                _ => atom(a),
+            };
+            if pw == 1 {
+                s
+            } else {
+                format!("{s}^{pw}")
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("·")
+}
+
+/// One term without its sign: the magnitude `mag` (omitted when 1 and there is a
+/// monomial), the monomial, then the harmonic, joined by `·`.
+fn term_text(mag: f64, monomial: &str, harmonic: &str) -> String {
+    let mut body = String::new();
+    if monomial.is_empty() || mag != 1.0 {
+        body.push_str(&fmt_num(mag));
+    }
+    if !monomial.is_empty() {
+        if !body.is_empty() {
+            body.push('·');
+        }
+        body.push_str(monomial);
+    }
+    if !harmonic.is_empty() {
+        if body == "1" {
+            body.clear();
+        } else {
+            body.push('·');
+        }
+        body.push_str(harmonic);
+    }
+    body
 }
 
 /// Replace `C` by its expanded form when that needs fewer operations.
