@@ -150,12 +150,18 @@ fn matrix_text(name: &str, m: &[Vec<f64>]) -> String {
 
 /// The closed form of H and C as text.
 fn show(m: &model::Robot) -> Result<String, fxt_codegen::Error> {
-    use std::fmt::Write;
     let mut d = derive::derive(m, derive::Mode::Specialized)?;
-    let n = d.dof;
+    let mut out = show_header(m, &d);
+    // H first: expanding it adds nodes to the graph that C's straight-line form then sees.
+    out.push_str(&show_mass_matrix(&mut d));
+    out.push_str(&show_coriolis_matrix(&mut d));
+    Ok(out)
+}
+
+/// The model, its coordinates, the strategy kept for H and the operation counts.
+fn show_header(m: &model::Robot, d: &derive::Derivation) -> String {
+    use std::fmt::Write;
     let names = m.coordinate_names();
-    let sym: Vec<String> = (0..n).map(|i| format!("q{i}")).collect();
-    let dsym: Vec<String> = (0..n).map(|i| format!("q̇{i}")).collect();
     let mut out = String::new();
     let _ = writeln!(
         out,
@@ -174,32 +180,52 @@ fn show(m: &model::Robot) -> Result<String, fxt_codegen::Error> {
             .collect::<Vec<_>>()
             .join(", ")
     );
-    let st = emit::stats(&d);
+    let st = emit::stats(d);
     let _ = writeln!(
         out,
         "strategy: {:?}; operations: H {}, C {}, H+C {}",
         d.strategy, st.mass_matrix, st.coriolis_matrix, st.mass_and_coriolis
     );
+    out
+}
+
+/// Coordinate symbols `q0, q1, …` and rate symbols `q̇0, q̇1, …`.
+fn symbols(n: usize) -> (Vec<String>, Vec<String>) {
+    (
+        (0..n).map(|i| format!("q{i}")).collect(),
+        (0..n).map(|i| format!("q̇{i}")).collect(),
+    )
+}
+
+/// Each entry of `roots` in its expanded (Fourier) form, or `None` when it has none.
+fn expanded_text(d: &mut derive::Derivation, roots: &[expr::Id]) -> Option<Vec<String>> {
+    let (sym, dsym) = symbols(d.dof);
+    let atom = |_: expr::Id| "?".to_string();
+    let mut polys = fourier::expand(&mut d.graph, roots, d.dof)?;
+    polys.iter_mut().for_each(trig_prune);
+    Some(
+        polys
+            .iter()
+            .map(|p| fourier::render(p, &d.graph, &sym, &dsym, &atom))
+            .collect(),
+    )
+}
+
+/// The upper triangle of H, expanded, or its straight-line form.
+fn show_mass_matrix(d: &mut derive::Derivation) -> String {
+    use std::fmt::Write;
+    let n = d.dof;
     let upper: Vec<expr::Id> = (0..n)
         .flat_map(|i| (i..n).map(move |j| (i, j)))
         .map(|(i, j)| d.mass[i][j])
         .collect();
-    let cflat: Vec<expr::Id> = d.coriolis.iter().flatten().copied().collect();
-    let atom = |_: expr::Id| "?".to_string();
-    match fourier::expand(&mut d.graph, &upper, n) {
-        Some(mut hp) => {
-            hp.iter_mut().for_each(trig_prune);
+    let mut out = String::new();
+    match expanded_text(d, &upper) {
+        Some(entries) => {
             let _ = writeln!(out, "\nH(q) (symmetric; upper triangle):");
-            let mut k = 0;
-            for i in 0..n {
-                for j in i..n {
-                    let _ = writeln!(
-                        out,
-                        "  H[{i}][{j}] = {}",
-                        fourier::render(&hp[k], &d.graph, &sym, &dsym, &atom)
-                    );
-                    k += 1;
-                }
+            let pairs = (0..n).flat_map(|i| (i..n).map(move |j| (i, j)));
+            for ((i, j), text) in pairs.zip(&entries) {
+                let _ = writeln!(out, "  H[{i}][{j}] = {text}");
             }
         }
         None => {
@@ -207,29 +233,31 @@ fn show(m: &model::Robot) -> Result<String, fxt_codegen::Error> {
                 out,
                 "\nH(q) has no compact expanded form within the expansion limit; straight-line form:"
             );
-            out.push_str(&straight_line(&d, &upper));
+            out.push_str(&straight_line(d, &upper));
         }
     }
-    match fourier::expand(&mut d.graph, &cflat, n) {
-        Some(mut cp) => {
-            cp.iter_mut().for_each(trig_prune);
+    out
+}
+
+/// Every entry of C, expanded, or its straight-line form.
+fn show_coriolis_matrix(d: &mut derive::Derivation) -> String {
+    use std::fmt::Write;
+    let n = d.dof;
+    let cflat: Vec<expr::Id> = d.coriolis.iter().flatten().copied().collect();
+    let mut out = String::new();
+    match expanded_text(d, &cflat) {
+        Some(entries) => {
             let _ = writeln!(out, "\nC(q, q̇) (Christoffel symbols of H):");
-            for i in 0..n {
-                for j in 0..n {
-                    let _ = writeln!(
-                        out,
-                        "  C[{i}][{j}] = {}",
-                        fourier::render(&cp[i * n + j], &d.graph, &sym, &dsym, &atom)
-                    );
-                }
+            for (k, text) in entries.iter().enumerate() {
+                let _ = writeln!(out, "  C[{}][{}] = {text}", k / n, k % n);
             }
         }
         None => {
             let _ = writeln!(out, "\nC(q, q̇), straight-line form:");
-            out.push_str(&straight_line(&d, &cflat));
+            out.push_str(&straight_line(d, &cflat));
         }
     }
-    Ok(out)
+    out
 }
 
 fn trig_prune(p: &mut fourier::TrigPoly) {
