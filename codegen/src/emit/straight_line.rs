@@ -119,13 +119,6 @@ impl<'a> Emitter<'a> {
     }
 
     fn build(&self, id: Id) -> (TokenStream, u8) {
-        let paren = |(e, p): (TokenStream, u8), min: u8| -> TokenStream {
-            if p < min {
-                quote!((#e))
-            } else {
-                e
-            }
-        };
         match self.g.node(id) {
             Node::Const(b) => {
                 let x = f64::from_bits(b);
@@ -147,39 +140,7 @@ impl<'a> Emitter<'a> {
                 let i = Literal::usize_unsuffixed(i as usize);
                 (quote!(#name[#i]), P_ATOM)
             }
-            Node::Add(a, b) => {
-                // a + (−x) → a − x
-                let (x, neg) = match self.g.node(b) {
-                    Node::Neg(x)
-                        if !self.bound.contains_key(&b) && !self.derived.contains_key(&b) =>
-                    {
-                        (x, true)
-                    }
-                    _ => (b, false),
-                };
-                let (a, x) = if !neg {
-                    match self.g.node(a) {
-                        Node::Neg(y)
-                            if !self.bound.contains_key(&a) && !self.derived.contains_key(&a) =>
-                        {
-                            let l = paren(self.expr(b), P_ADD);
-                            let r = paren(self.expr(y), P_MUL);
-                            return (quote!(#l - #r), P_ADD);
-                        }
-                        _ => (a, x),
-                    }
-                } else {
-                    (a, x)
-                };
-                let l = paren(self.expr(a), P_ADD);
-                if neg {
-                    let r = paren(self.expr(x), P_MUL);
-                    (quote!(#l - #r), P_ADD)
-                } else {
-                    let r = paren(self.expr(x), P_ADD);
-                    (quote!(#l + #r), P_ADD)
-                }
-            }
+            Node::Add(a, b) => self.build_add(a, b),
             Node::Mul(a, b) => {
                 let l = paren(self.expr(a), P_MUL);
                 let r = paren(self.expr(b), P_UNARY);
@@ -201,6 +162,47 @@ impl<'a> Emitter<'a> {
             }
             Node::Sin(_) | Node::Cos(_) => unreachable!("trig nodes are bound in prepare"),
         }
+    }
+
+    /// `a + b`, written `a − x` when `b` is an unbound `−x` (or `b − y` when `a` is an
+    /// unbound `−y`).
+    fn build_add(&self, a: Id, b: Id) -> (TokenStream, u8) {
+        // a + (−x) → a − x
+        let (x, neg) = match self.g.node(b) {
+            Node::Neg(x) if !self.bound.contains_key(&b) && !self.derived.contains_key(&b) => {
+                (x, true)
+            }
+            _ => (b, false),
+        };
+        let (a, x) = if !neg {
+            match self.g.node(a) {
+                Node::Neg(y) if !self.bound.contains_key(&a) && !self.derived.contains_key(&a) => {
+                    let l = paren(self.expr(b), P_ADD);
+                    let r = paren(self.expr(y), P_MUL);
+                    return (quote!(#l - #r), P_ADD);
+                }
+                _ => (a, x),
+            }
+        } else {
+            (a, x)
+        };
+        let l = paren(self.expr(a), P_ADD);
+        if neg {
+            let r = paren(self.expr(x), P_MUL);
+            (quote!(#l - #r), P_ADD)
+        } else {
+            let r = paren(self.expr(x), P_ADD);
+            (quote!(#l + #r), P_ADD)
+        }
+    }
+}
+
+/// `e` (of precedence `p`) in parentheses when an operand position needs at least `min`.
+fn paren((e, p): (TokenStream, u8), min: u8) -> TokenStream {
+    if p < min {
+        quote!((#e))
+    } else {
+        e
     }
 }
 
