@@ -1,8 +1,7 @@
 //! The declarations of the emitted module: its constants, the `Params` struct and the
 //! `Generated` marker.
 
-use super::doc;
-use super::straight_line::lit_f64;
+use super::literals::{doc, lit_f64};
 use crate::derive::Derived;
 use crate::model::{JointKind, Robot};
 use proc_macro2::{Ident, Literal, Span, TokenStream};

@@ -3,9 +3,9 @@
 //! the `Dynamics` trait methods, the inherent methods of free-floating models, and the
 //! baseline and AVX2 copies of the large ones.
 
+use super::literals::{doc, ops_sentence};
 use super::stats::{leaf_jacobian_entries, stats, Stats};
 use super::straight_line::{body, matrix};
-use super::{doc, ops_sentence};
 use crate::derive::Derivation;
 use crate::expr::Id;
 use proc_macro2::{Ident, Literal, Span, TokenStream};

@@ -5,14 +5,15 @@
 //! identifiers and string literals built by `proc_macro2::Literal::string` (which
 //! escapes quotes, backslashes and control characters), so a hostile link name cannot
 //! inject code.
-
 //!
 //! One emitter per item of the module, each in its submodule: the module doc
 //! (`module_doc`), the constants, `Params` and `Generated` (`items`), `Model` and
-//! `Specialized` (`variants`), and each of their dynamics functions (`methods`), whose
-//! straight-line bodies come from `straight_line`; [`emit_module`] assembles them.
+//! `Specialized` (`variants`), and each of their dynamics functions with its operation
+//! count (`methods`, counts from `stats`), whose straight-line bodies come from
+//! `straight_line`; [`emit_module`] assembles them.
 
 mod items;
+mod literals;
 mod methods;
 mod module_doc;
 mod stats;
@@ -44,20 +45,6 @@ impl Default for EmitOptions {
             runtime: "::fxt_control".into(),
         }
     }
-}
-
-/// `"N operations."` for a doc comment.
-fn ops_sentence(n: usize) -> String {
-    if n == 1 {
-        "1 operation.".into()
-    } else {
-        format!("{n} operations.")
-    }
-}
-
-fn doc(s: &str) -> TokenStream {
-    let lit = Literal::string(s);
-    quote!(#[doc = #lit])
 }
 
 /// Emit the Rust module for one model: its doc, constants, `Params`, `Model`,

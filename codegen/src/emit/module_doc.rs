@@ -1,7 +1,7 @@
 //! The doc comment of the emitted module: source, base, coordinates, strategy, the
 //! derivation's root, snapped angles and the specialised operation counts.
 
-use super::doc;
+use super::literals::doc;
 use super::stats::Stats;
 use crate::derive::{Derivation, Strategy};
 use crate::model::{Attitude, Base, Robot};

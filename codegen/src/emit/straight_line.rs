@@ -1,21 +1,11 @@
 //! Straight-line function bodies: `let` bindings for shared subexpressions and `sin_cos`
 //! pairs, then one expression per output, with minimal parentheses.
 
+use super::literals::lit_f64;
 use crate::expr::{Graph, Id, Node, Var};
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
 use std::collections::HashMap;
-
-pub(super) fn lit_f64(x: f64) -> TokenStream {
-    // Shortest representation that round-trips, always with a decimal point or exponent.
-    let s = format!("{:?}", x.abs());
-    let lit: TokenStream = format!("{s}_f64").parse().expect("float literal");
-    if x < 0.0 {
-        quote!((-#lit))
-    } else {
-        lit
-    }
-}
 
 /// Precedence levels for minimal parentheses.
 const P_ADD: u8 = 1;

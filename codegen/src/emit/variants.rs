@@ -1,10 +1,10 @@
 //! The two dynamics types of the emitted module: `Model` (run-time parameters, with its
 //! cache of parameter-only subexpressions) and `Specialized` (the URDF's values folded in).
 
+use super::literals::{doc, ops_sentence};
 use super::methods::{variant_code, Variant, VariantCode};
 use super::stats::{leaf_jacobian_entries, Stats};
 use super::straight_line::body;
-use super::{doc, ops_sentence};
 use crate::derive::Derivation;
 use crate::expr::{Id, Node};
 use proc_macro2::{Literal, TokenStream};
