@@ -7,6 +7,26 @@
 //! Everything here is `no_std` and allocation-free: states and gains are fixed-size
 //! arrays `[f64; N]` with the model's degrees of freedom `N` as a const generic.
 //!
+//! ## Layout
+//!
+//! Every public type is re-exported at the crate root (`fxt_control::Fasmdob`,
+//! `fxt_control::NftsmSurface`, …); the modules group the files by what they are:
+//!
+//! | module | what it holds |
+//! |---|---|
+//! | [`model`] | the [`Dynamics`] and [`GeneratedModel`] traits, the nominal model [`Scaled`], the per-state cache [`Shared`]/[`StageCache`] |
+//! | [`observers`] | the [`DisturbanceObserver`] trait; [`observers::fasmdob`] (paper (8)–(11)), [`observers::ftdob`] (baseline), [`observers::acceleration_estimator`] (`q̈` from sampled `q̇`) |
+//! | [`laws`] | the [`TrackingLaw`], [`SlidingSurface`] and [`ReachingLaw`] traits; [`laws::nftsm_surface`] (paper (13)–(16) and its equilibrium `e*`), [`laws::reaching_laws`] ((18)–(19) and double power), [`laws::ftc`] ((46)), [`laws::zuo_fxtntsmc`] (\[37\]) |
+//! | [`controller`] | the [`Controller`] trait and its inputs and outputs; [`controller::observer_based`] (law + observer), [`controller::presets`] (the paper's controllers, ready-made), [`controller::state`] (controller states) |
+//! | [`gains`] | gain checks against the paper's ranges ([`GainSet`]) |
+//! | [`paper`], [`signal`] | Table 2, the trajectory (44) and disturbance (45); the [`Harmonic`] signals they are made of |
+//! | [`math`], [`cpu`] | `sig`, powers and trigonometry for `std` and `no_std`; CPU feature detection. Generated model code calls both by these paths. |
+//!
+//! Three names are close and mean different things: the NFTSM *surface* (13) is
+//! [`laws::nftsm_surface`]; the NFTSM *controller* (NFTSMC, (21)), surface plus reaching law
+//! plus observer, is built in [`controller::presets`]; the FXTNTSMC baseline \[37\], a
+//! different surface from Zuo (2015), is [`laws::zuo_fxtntsmc`].
+//!
 //! ## Structure
 //!
 //! A controller is a [`TrackingLaw`] (surface + reaching law, or the FTC (46)) plus a
@@ -19,9 +39,10 @@
 //! | FASMDOB without adaptation, Fig. 7 | same                                        | [`Fasmdob::fixed_gain`] |
 //! | FTDOB / FXTDOB, Figs. 6, 18   | same                                             | [`Ftdob`]           |
 //! | FTC (46), Case 4              | [`FtcLaw`]                                       | any                 |
-//! | FXTNTSMC \[37\], Case 4         | [`fxtntsmc::law`] (Zuo surface + double power)   | any                 |
+//! | FXTNTSMC \[37\], Case 4         | [`laws::zuo_fxtntsmc::law`] (Zuo surface + double power) | any         |
 //!
-//! See [`nftsmc`] for ready-made constructors and [`paper`] for Table 2, (44) and (45).
+//! See [`controller::presets`] for ready-made constructors and [`paper`] for Table 2, (44)
+//! and (45).
 //!
 //! ## Where the implementation departs from the printed equations
 //!
@@ -29,69 +50,59 @@
 //!
 //! | decision | documented in | test |
 //! |---|---|---|
-//! | `σ` (9) contains `dê/dt` (so (A2) `σ = T̂ − T` holds); needs `q̈` — plant or [`AccelerationEstimator`] | [`fasmdob`] | `fasmdob::tests::sigma_equals_t_hat_minus_t`, `converges_with_plant_acceleration` |
-//! | branch of (14) chosen by `\|e\| ≥ ω_e` only (the `s̃ = 0` clause is not used) | [`nftsm`] | `nftsm::tests::branch_is_chosen_by_threshold_only` |
-//! | `H₁`, `H₂` after (14) are correct (C¹ at `±ω_e`) | [`nftsm`] | `nftsm::tests::xi_and_slope_continuous_at_threshold`, `xi_continuous_for_random_gains` |
-//! | `T̂` enters the torque as `−T̂` ((17), (21), (46) print `+T̂`) | [`composed`] | `closed_loop_identity::estimate_sign_cancels_and_plus_sign_doubles` |
-//! | factor `b₁` in `d/dt sig^{b₁}(e)` ((17), (21), (23) drop it); `K₁ė` ((23) drops it) | [`nftsm`] | `closed_loop_identity::b1_factor_is_required`, `reaching_law_identity_exact_model` |
-//! | reaching-law exponents follow (18): `v₁ < 1` on `L₁`, `v₂ > 1` on `L₂`; (18)'s LHS is `ṡ` | [`reaching`] | `closed_loop_identity::reaching_law_identity_exact_model` |
-//! | `P(s)` evaluated as `L₃ arctan(1/(L₄\|s\|^{v₃}))` | [`reaching`] | `reaching::tests::p_identity_and_large_s` |
-//! | FTC (46): `s₁(0)` kept in the state, floored; exponent clamped | [`ftc`] | `ftc::tests::defaults_validate_and_guards_hold`, `baselines::ftc_s1_dynamics` |
-//! | FTDOB = (generalized) super-twisting observer; FXTNTSMC = Zuo (2015) form | [`ftdob`], [`fxtntsmc`] | `ftdob::tests::*`, `baselines::fxtntsmc_sliding_dynamics` |
+//! | `σ` (9) contains `dê/dt` (so (A2) `σ = T̂ − T` holds); needs `q̈` — plant or [`AccelerationEstimator`] | [`observers::fasmdob`] | `fasmdob::tests::sigma_equals_t_hat_minus_t`, `converges_with_plant_acceleration` |
+//! | branch of (14) chosen by `\|e\| ≥ ω_e` only (the `s̃ = 0` clause is not used) | [`laws::nftsm_surface`] | `nftsm_surface::tests::branch_is_chosen_by_threshold_only` |
+//! | `H₁`, `H₂` after (14) are correct (C¹ at `±ω_e`) | [`laws::nftsm_surface`] | `nftsm_surface::tests::xi_and_slope_continuous_at_threshold`, `xi_continuous_for_random_gains` |
+//! | `T̂` enters the torque as `−T̂` ((17), (21), (46) print `+T̂`) | [`controller::observer_based`] | `closed_loop_identity::estimate_sign_cancels_and_plus_sign_doubles` |
+//! | factor `b₁` in `d/dt sig^{b₁}(e)` ((17), (21), (23) drop it); `K₁ė` ((23) drops it) | [`laws::nftsm_surface`] | `closed_loop_identity::b1_factor_is_required`, `reaching_law_identity_exact_model` |
+//! | reaching-law exponents follow (18): `v₁ < 1` on `L₁`, `v₂ > 1` on `L₂`; (18)'s LHS is `ṡ` | [`laws::reaching_laws`] | `closed_loop_identity::reaching_law_identity_exact_model` |
+//! | `P(s)` evaluated as `L₃ arctan(1/(L₄\|s\|^{v₃}))` | [`laws::reaching_laws`] | `reaching_laws::tests::p_identity_and_large_s` |
+//! | FTC (46): `s₁(0)` kept in the state, floored; exponent clamped | [`laws::ftc`] | `ftc::tests::defaults_validate_and_guards_hold`, `baselines::ftc_s1_dynamics` |
+//! | FTDOB = (generalized) super-twisting observer; FXTNTSMC = Zuo (2015) form | [`observers::ftdob`], [`laws::zuo_fxtntsmc`] | `ftdob::tests::*`, `baselines::fxtntsmc_sliding_dynamics` |
 //! | gain ranges are advisory; only undefined values are errors | [`gains`] | `paper::tests::table2_violates_only_b1_bound` |
 //!
 //! Finding: with Table 2's `B₁ = 0.3` (outside the paper's bound `B₁ < 2(g₂−1)/π`),
 //! `H₁ < 0` and the origin of the sliding motion is repelling; the error settles near
-//! `±5.1·10⁻⁵`, the size of the tracking errors the paper reports ([`nftsm`],
-//! `nftsm::tests::table2_sliding_motion_has_spurious_equilibrium`,
+//! `±e* = ±5.1·10⁻⁵`, the size of the tracking errors
+//! the paper reports ([`laws::nftsm_surface`],
+//! `nftsm_surface::tests::table2_sliding_motion_has_spurious_equilibrium`,
 //! `closed_loop_sim::paper_setup_table2_fasmdob_nftsmc`).
 #![cfg_attr(not(feature = "std"), no_std)]
 #![forbid(unsafe_code)]
 
+// Paths the generated model code names (`::fxt_control::math::sin_cos`,
+// `::fxt_control::cpu::has_avx2_fma`): keep them at the crate root.
 pub mod cpu;
-pub mod dynamics;
-pub mod generated;
 pub mod math;
 
-pub mod accel;
-pub mod composed;
 pub mod controller;
-pub mod fasmdob;
-pub mod ftc;
-pub mod ftdob;
-pub mod fxtntsmc;
 pub mod gains;
-pub mod law;
-pub mod nftsm;
-pub mod nftsmc;
-pub mod nominal;
-pub mod observer;
+pub mod laws;
+pub mod model;
+pub mod observers;
 pub mod paper;
-pub mod reaching;
-pub mod shared;
 pub mod signal;
-pub mod state;
 
-pub use accel::AccelerationEstimator;
-pub use composed::ObserverBasedController;
+pub use controller::observer_based::ObserverBasedController;
+pub use controller::state::{ControllerState, NoState, StateLabel, StateVector};
 pub use controller::{
     tracking_errors, AccelerationSource, ControlError, Controller, Diagnostics, Measurement,
     Reference,
 };
-pub use dynamics::{Dynamics, SingularInertia};
-pub use fasmdob::{Adaptation, Fasmdob, FasmdobGains, FasmdobState, ObserverSurface};
-pub use ftc::{FtcGains, FtcLaw, FtcState};
-pub use ftdob::{Ftdob, FtdobGains, FtdobState};
-pub use fxtntsmc::FxtntsmcGains;
 pub use gains::{GainCheck, GainError, GainSet, Severity};
-pub use generated::{CoordinateInfo, CoordinateKind, GeneratedModel};
-pub use law::{ReachingLaw, SlidingModeLaw, SlidingSurface, TrackingLaw};
-pub use nftsm::{NftsmGains, NftsmSurface};
-pub use nominal::Scaled;
-pub use observer::{DisturbanceObserver, NoObserver, ObserverInput};
-pub use reaching::{
+pub use laws::ftc::{FtcGains, FtcLaw, FtcState};
+pub use laws::nftsm_surface::{NftsmGains, NftsmSurface};
+pub use laws::reaching_laws::{
     ArctanReachingGains, ArctanReachingLaw, DoublePowerReachingGains, DoublePowerReachingLaw,
 };
-pub use shared::{Shared, StageCache};
+pub use laws::zuo_fxtntsmc::FxtntsmcGains;
+pub use laws::{ReachingLaw, SlidingModeLaw, SlidingSurface, TrackingLaw};
+pub use model::dynamics::{Dynamics, SingularInertia};
+pub use model::generated::{CoordinateInfo, CoordinateKind, GeneratedModel};
+pub use model::nominal::Scaled;
+pub use model::stage_cache::{Shared, StageCache};
+pub use observers::acceleration_estimator::AccelerationEstimator;
+pub use observers::fasmdob::{Adaptation, Fasmdob, FasmdobGains, FasmdobState, ObserverSurface};
+pub use observers::ftdob::{Ftdob, FtdobGains, FtdobState};
+pub use observers::{DisturbanceObserver, NoObserver, ObserverInput};
 pub use signal::Harmonic;
-pub use state::{ControllerState, NoState, StateLabel, StateVector};

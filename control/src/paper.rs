@@ -2,10 +2,10 @@
 //! model factor and initial errors of Cases 1–4.
 
 use crate::controller::Reference;
-use crate::fasmdob::FasmdobGains;
 use crate::gains::{GainCheck, GainSet};
-use crate::nftsm::NftsmGains;
-use crate::reaching::ArctanReachingGains;
+use crate::laws::nftsm_surface::NftsmGains;
+use crate::laws::reaching_laws::ArctanReachingGains;
+use crate::observers::fasmdob::FasmdobGains;
 use crate::signal::Harmonic;
 
 /// All gains of the proposed controller (Table 2 groups them in one table).

@@ -5,7 +5,7 @@
 mod common;
 
 use common::{Oracle, TwoLink};
-use fxt_control::nftsmc::{ftc, fxtntsmc};
+use fxt_control::controller::presets::{ftc, fxtntsmc};
 use fxt_control::{
     Controller, ControllerState, Dynamics, FtcGains, FtcState, FxtntsmcGains, Measurement, NoState,
     Reference,

@@ -6,7 +6,7 @@
 mod common;
 
 use common::{Oracle, TwoLink};
-use fxt_control::nftsmc::nftsmc_law;
+use fxt_control::controller::presets::nftsmc_law;
 use fxt_control::{
     ArctanReachingGains, Controller, Dynamics, Measurement, NftsmGains, NftsmSurface, NoObserver,
     ObserverBasedController, Reference, SlidingModeLaw, SlidingSurface,

@@ -6,7 +6,7 @@
 mod common;
 
 use common::{simulate, ConstInertia, Plant, Sample, TwoLink};
-use fxt_control::nftsmc::{
+use fxt_control::controller::presets::{
     fasmdob_nftsmc, ftc, ftdob_nftsmc, fxtntsmc, nftsmc_fixed_gain, nftsmc_without_observer,
 };
 use fxt_control::paper::{self, PaperGains};
@@ -225,7 +225,7 @@ fn sampled_mode_with_acceleration_estimator() {
         .unwrap()
         .with_acceleration(AccelerationSource::Estimated { cutoff_hz: 100.0 });
     let g = PaperGains::paper_table2();
-    let law = fxt_control::nftsmc::nftsmc_law(&g.surface, &g.reaching).unwrap();
+    let law = fxt_control::controller::presets::nftsmc_law(&g.surface, &g.reaching).unwrap();
     let ctrl = fxt_control::ObserverBasedController::new(nominal, law, obs);
     let cutoff = match ctrl.acceleration_source() {
         Some(AccelerationSource::Estimated { cutoff_hz }) => cutoff_hz,

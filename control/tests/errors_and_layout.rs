@@ -3,7 +3,7 @@
 mod common;
 
 use common::ConstInertia;
-use fxt_control::nftsmc::fasmdob_nftsmc;
+use fxt_control::controller::presets::{fasmdob_nftsmc, FasmdobNftsmc};
 use fxt_control::paper::{self, PaperGains};
 use fxt_control::{ControlError, Controller, Measurement, StateVector};
 
@@ -22,7 +22,7 @@ fn state_layout_and_labels() {
         qd: [0.4, 0.5, 0.6],
     };
     let x = ctrl.initial_state(&m, &paper::reference(0.0));
-    type S = <fxt_control::nftsmc::FasmdobNftsmc<ConstInertia<3>, 3> as Controller<3>>::State;
+    type S = <FasmdobNftsmc<ConstInertia<3>, 3> as Controller<3>>::State;
     assert_eq!(S::LEN, 9);
     let names: Vec<_> = (0..S::LEN)
         .map(|i| (S::label(i).name, S::label(i).index))

@@ -14,7 +14,7 @@
 //! Run: `CARGO_TARGET_DIR=… cargo bench -p fxt-verify --bench sim`.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
-use fxt_control::nftsmc::fasmdob_nftsmc;
+use fxt_control::controller::presets::fasmdob_nftsmc;
 use fxt_control::paper::{self, PaperGains};
 use fxt_control::{Controller, Dynamics, Measurement, Scaled};
 use fxt_generated::paper_robot::Specialized;

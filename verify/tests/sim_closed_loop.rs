@@ -2,7 +2,7 @@
 //! divergence and singular inertias reported as errors (not panics), the exact lumped
 //! disturbance, and a short closed-loop run on the generated paper robot.
 
-use fxt_control::nftsmc::fasmdob_nftsmc;
+use fxt_control::controller::presets::fasmdob_nftsmc;
 use fxt_control::paper::{self, PaperGains};
 use fxt_control::{
     ControlError, Controller, Diagnostics, Dynamics, Measurement, Reference, Scaled, StateLabel,

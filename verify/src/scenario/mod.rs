@@ -57,8 +57,8 @@
 //! still names it. The `[gains.*]` tables then override single fields of that file, with
 //! the gain file's keys ([`crate::gains_file::FIELDS`]), one table of keys for both.
 //! Gains not given are Table 2 (observer, surface, reaching law) or the documented
-//! defaults of the baselines ([`fxt_control::ftc::FtcGains::default_choice`],
-//! [`fxt_control::fxtntsmc::FxtntsmcGains::paper_like`], [`DEFAULT_FTDOB_BOUND`]).
+//! defaults of the baselines ([`fxt_control::FtcGains::default_choice`],
+//! [`fxt_control::FxtntsmcGains::paper_like`], [`DEFAULT_FTDOB_BOUND`]).
 //!
 //! Without a scenario file every model has a documented default scenario
 //! (`Scenario::default()` for the model, signals resolved by [`signals::resolve`]): the

@@ -5,7 +5,7 @@ use super::*;
 use crate::sim::{
     self, ClosedLoop, InitialState, Metrics, ProbeConfig, RunStats, SimConfig, TimeSeries,
 };
-use fxt_control::nftsmc::{
+use fxt_control::controller::presets::{
     fasmdob_nftsmc, ftc, ftdob_nftsmc, fxtntsmc, nftsmc_fixed_gain, nftsmc_without_observer,
 };
 use fxt_control::{

@@ -37,11 +37,11 @@
 //! **Fixed gain (Fig. 7, "without adaptive gain").** [`Fasmdob::fixed_gain`] holds `χ̂`
 //! constant (`dχ̂/dt = 0`); the paper does not state the value used, so the caller gives it.
 
+use crate::controller::state::state_struct;
 use crate::controller::{AccelerationSource, ControlError, Diagnostics, Measurement};
 use crate::gains::{rule, GainError, GainSet, Rule};
 use crate::math::{sgn, PowBase};
-use crate::observer::{DisturbanceObserver, ObserverInput};
-use crate::state::state_struct;
+use crate::observers::{DisturbanceObserver, ObserverInput};
 
 /// Gains of FASMDOB (8)–(11).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -348,7 +348,7 @@ impl<const N: usize> DisturbanceObserver<N> for Fasmdob<N> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::observer::test_support::rk4_toy_step;
+    use crate::observers::test_support::rk4_toy_step;
 
     /// Toy plant in the observer's coordinates (7): `ẋ₂ = f₀(t) + T(t)`.
     struct Toy {

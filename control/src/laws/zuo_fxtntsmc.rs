@@ -29,9 +29,9 @@
 //! arctan gain `1/P(s)`).
 
 use crate::gains::{rule, GainError, GainSet, Rule};
-use crate::law::SlidingModeLaw;
-use crate::nftsm::{NftsmGains, NftsmSurface};
-use crate::reaching::{DoublePowerReachingGains, DoublePowerReachingLaw};
+use crate::laws::nftsm_surface::{NftsmGains, NftsmSurface};
+use crate::laws::reaching_laws::{DoublePowerReachingGains, DoublePowerReachingLaw};
+use crate::laws::SlidingModeLaw;
 
 /// Parameters of the FXTNTSMC (Zuo 2015 form).
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -1,5 +1,5 @@
 //! Reaching laws `ṡ = R(s)`: the paper's arctangent law (18)–(19) and the double-power law
-//! of Zuo's fixed-time NTSMC (FXTNTSMC baseline, see [`crate::fxtntsmc`]).
+//! of Zuo's fixed-time NTSMC (FXTNTSMC baseline, see [`crate::laws::zuo_fxtntsmc`]).
 //!
 //! # Arctangent reaching law (18)–(19)
 //!
@@ -8,9 +8,9 @@
 //! Pᵢ(s) = L₃ᵢ (π/2 − arctan(L₄ᵢ |s|^{v₃ᵢ}))                                          (19)
 //! ```
 //!
-//! Combined with the NFTSM surface (`ṡ = ë + D`, [`crate::nftsm`]) the torque is (17)+(20)=(21):
+//! Combined with the NFTSM surface (`ṡ = ë + D`, [`crate::laws::nftsm_surface`]) the torque is (17)+(20)=(21):
 //! `τ = H₀(q̈_d − D(e,ė) + R(s) − T̂) + C₀q̇` — the composition in
-//! [`SlidingModeLaw`](crate::law::SlidingModeLaw) and
+//! [`SlidingModeLaw`](crate::laws::SlidingModeLaw) and
 //! [`ObserverBasedController`](crate::ObserverBasedController).
 //!
 //! **Erratum (18) left-hand side.** (18) prints `s̃ᵢ = …`; `s̃` is the conventional surface of
@@ -32,7 +32,7 @@
 
 use crate::controller::Diagnostics;
 use crate::gains::{rule, GainSet, Rule};
-use crate::law::ReachingLaw;
+use crate::laws::ReachingLaw;
 use crate::math::{atan, powf, sgn, PowBase};
 use core::f64::consts::{FRAC_2_PI, FRAC_PI_2};
 
@@ -162,7 +162,7 @@ impl<const N: usize> ReachingLaw<N> for ArctanReachingLaw<N> {
     }
 }
 
-/// Gains of the double-power fixed-time reaching law (Zuo 2015, see [`crate::fxtntsmc`]):
+/// Gains of the double-power fixed-time reaching law (Zuo 2015, see [`crate::laws::zuo_fxtntsmc`]):
 /// `ṡ = −α₂ sig^{r₂}(s) − β₂ sig^{r₃}(s) − k sgn(s)`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DoublePowerReachingGains<const N: usize> {

@@ -12,18 +12,18 @@
 //! | [`ftc()`]                   | Case 4 FTC \[21\] (46)                      | FTC              | caller's |
 //! | [`fxtntsmc()`]              | Case 4 FXTNTSMC \[37\]                     | Zuo + double power | caller's |
 
-use crate::composed::ObserverBasedController;
-use crate::dynamics::Dynamics;
-use crate::fasmdob::{Fasmdob, FasmdobGains};
-use crate::ftc::{FtcGains, FtcLaw};
-use crate::ftdob::{Ftdob, FtdobGains};
-use crate::fxtntsmc::{self, FxtntsmcGains, FxtntsmcLaw};
+use crate::controller::observer_based::ObserverBasedController;
 use crate::gains::GainError;
-use crate::law::SlidingModeLaw;
-use crate::nftsm::{NftsmGains, NftsmSurface};
-use crate::observer::NoObserver;
+use crate::laws::ftc::{FtcGains, FtcLaw};
+use crate::laws::nftsm_surface::{NftsmGains, NftsmSurface};
+use crate::laws::reaching_laws::{ArctanReachingGains, ArctanReachingLaw};
+use crate::laws::zuo_fxtntsmc::{self, FxtntsmcGains, FxtntsmcLaw};
+use crate::laws::SlidingModeLaw;
+use crate::model::dynamics::Dynamics;
+use crate::observers::fasmdob::{Fasmdob, FasmdobGains};
+use crate::observers::ftdob::{Ftdob, FtdobGains};
+use crate::observers::NoObserver;
 use crate::paper::PaperGains;
-use crate::reaching::{ArctanReachingGains, ArctanReachingLaw};
 
 /// NFTSM surface (13)–(16) with the arctan reaching law (18)–(19): the law of (21).
 pub type NftsmcLaw<const N: usize> = SlidingModeLaw<NftsmSurface<N>, ArctanReachingLaw<N>>;
@@ -121,7 +121,10 @@ pub fn fxtntsmc<M: Dynamics<N>, O, const N: usize>(
     gains: &FxtntsmcGains<N>,
     observer: O,
 ) -> Result<Fxtntsmc<M, O, N>, GainError> {
-    Ok(ObserverBasedController::new(model, fxtntsmc::law(gains)?, observer).with_name("FXTNTSMC"))
+    Ok(
+        ObserverBasedController::new(model, zuo_fxtntsmc::law(gains)?, observer)
+            .with_name("FXTNTSMC"),
+    )
 }
 
 /// Convenience: Table 2's observer gains as a FASMDOB.

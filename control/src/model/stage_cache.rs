@@ -17,7 +17,7 @@
 //!
 //! The cache is a [`core::cell::RefCell`]: one per thread (a simulation run), not `Sync`.
 
-use crate::dynamics::{Dynamics, SingularInertia};
+use crate::model::dynamics::{Dynamics, SingularInertia};
 use core::cell::RefCell;
 
 /// `H`, `b` and the `LDLᵀ` factors at one state.

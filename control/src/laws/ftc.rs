@@ -36,11 +36,11 @@
 //! scaled by the `N(p/q)|ė|^{p/q−1}` factor: `a = 2`, `N = 1`, `p/q = 5/3`,
 //! `H_s1 = H_s2 = H_s3 = 5`, `ρ_s = 0.5`, `σ_s = 1.5`, `s1_0_min = 1e-6`, `kappa_max = 10`.
 
+use crate::controller::state::state_struct;
 use crate::controller::{ControlError, Diagnostics};
 use crate::gains::{rule, scalar_rule, GainError, GainSet, Rule, Severity};
-use crate::law::TrackingLaw;
+use crate::laws::TrackingLaw;
 use crate::math::{powf, sgn};
-use crate::state::state_struct;
 
 /// Parameters of the FTC (46).
 #[derive(Clone, Copy, Debug, PartialEq)]

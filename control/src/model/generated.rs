@@ -8,7 +8,7 @@
 //! then works on any model, whichever crate generated it (`fxt-generated`'s `model/`
 //! folder, or a user crate calling `fxt_codegen::Builder` from its own build.rs).
 
-use crate::dynamics::Dynamics;
+use crate::model::dynamics::Dynamics;
 
 /// Physical kind of a coordinate, which fixes its unit.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

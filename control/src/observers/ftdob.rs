@@ -27,11 +27,11 @@
 //!
 //! Unlike FASMDOB's derivative surface, this observer needs only `q̇` (no `q̈`).
 
+use crate::controller::state::state_struct;
 use crate::controller::{ControlError, Diagnostics, Measurement};
 use crate::gains::{rule, GainError, GainSet, Rule};
 use crate::math::{sgn, sqrt};
-use crate::observer::{DisturbanceObserver, ObserverInput};
-use crate::state::state_struct;
+use crate::observers::{DisturbanceObserver, ObserverInput};
 
 /// Gains of the (generalized) super-twisting disturbance observer.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -150,7 +150,7 @@ impl<const N: usize> DisturbanceObserver<N> for Ftdob<N> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::observer::test_support::rk4_toy_step;
+    use crate::observers::test_support::rk4_toy_step;
 
     /// Observer on `ẋ₂ = f₀(t) + T(t)`, RK4; returns `(T̂ − T)` at the end.
     fn run(obs: &Ftdob<1>, f0: fn(f64) -> f64, tt: fn(f64) -> f64, t_end: f64) -> f64 {

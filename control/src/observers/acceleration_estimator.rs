@@ -1,7 +1,7 @@
 //! Joint-acceleration estimate from sampled velocities, for FASMDOB's derivative surface.
 //!
 //! FASMDOB with [`ObserverSurface::Derivative`](crate::ObserverSurface::Derivative) needs
-//! `q̈` (decision "observer surface" in [`crate::fasmdob`]). On hardware only `q`, `q̇` are
+//! `q̈` (decision "observer surface" in [`crate::observers::fasmdob`]). On hardware only `q`, `q̇` are
 //! measured, so the simulator (or firmware) runs this estimator at the control rate:
 //!
 //! ```text

@@ -5,8 +5,8 @@
 //! orbit) by a factor `k > 0`, so a simulator can hand `Scaled::new(model, 0.8)` to the
 //! controller as its nominal model while integrating the plant with `model` itself.
 
-use crate::dynamics::{Dynamics, SingularInertia};
 use crate::gains::{GainError, Severity};
+use crate::model::dynamics::{Dynamics, SingularInertia};
 
 /// `k·H`, `k·C`, `k·g` of an inner model.
 #[derive(Clone, Copy, Debug, PartialEq)]

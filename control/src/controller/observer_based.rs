@@ -5,7 +5,7 @@
 //! ```
 //!
 //! with `u` from the [`TrackingLaw`] and `T̂` from the [`DisturbanceObserver`]. For the NFTSMC
-//! this is (21) with two corrections (see [`crate::nftsm`] and [`crate::reaching`] for the
+//! this is (21) with two corrections (see [`crate::laws::nftsm_surface`] and [`crate::laws::reaching_laws`] for the
 //! surface-side ones):
 //!
 //! **Decision "sign of the estimate".** (17) and (21) print `+T̂` inside `H₀(…)`. The plant
@@ -20,14 +20,14 @@
 //! `g₀` is the nominal model's gravity torque (zero in orbit, where (21) has none); including
 //! it is the natural extension of the computed-torque structure to models with gravity.
 
+use crate::controller::state::{ControllerState, StateVector};
 use crate::controller::{
     check_finite, tracking_errors, AccelerationSource, ControlError, Controller, Diagnostics,
     Measurement, Reference,
 };
-use crate::dynamics::Dynamics;
-use crate::law::TrackingLaw;
-use crate::observer::{DisturbanceObserver, ObserverInput};
-use crate::state::{ControllerState, StateVector};
+use crate::laws::TrackingLaw;
+use crate::model::dynamics::Dynamics;
+use crate::observers::{DisturbanceObserver, ObserverInput};
 
 /// A [`TrackingLaw`] `L` with disturbance compensation by observer `O` on nominal model `M`.
 #[derive(Clone, Copy, Debug)]

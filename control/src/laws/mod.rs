@@ -13,9 +13,19 @@
 //! The sliding-mode laws split further into a [`SlidingSurface`] `s(e, ė)` with
 //! `ṡ = ë + D(e, ė)` and a [`ReachingLaw`] `ṡ = R(s)`; then `u = R(s) − D(e, ė)`, which
 //! makes the closed loop `ṡ = R(s) + T − T̂` exactly.
+//!
+//! Files: [`nftsm_surface`] (the paper's surface (13)–(16) and its sliding equilibrium `e*`),
+//! [`reaching_laws`] (the arctangent law (18)–(19) and a double-power law), [`ftc`] (the FTC
+//! (46) baseline) and [`zuo_fxtntsmc`] (the FXTNTSMC \[37\] baseline in Zuo's form); the
+//! traits and [`SlidingModeLaw`] are here.
 
+pub mod ftc;
+pub mod nftsm_surface;
+pub mod reaching_laws;
+pub mod zuo_fxtntsmc;
+
+use crate::controller::state::{NoState, StateVector};
 use crate::controller::{check_finite, ControlError, Diagnostics};
-use crate::state::{NoState, StateVector};
 
 /// The error-acceleration command `u` of a computed-torque tracking law.
 pub trait TrackingLaw<const N: usize> {

@@ -10,10 +10,19 @@
 //!
 //! `state_derivative` receives the torque actually applied (after saturation, delay, ZOH …)
 //! and the joint acceleration `q̈` seen by the observer (see [`AccelerationSource`]).
+//!
+//! Files: [`observer_based`] ([`ObserverBasedController`](crate::ObserverBasedController),
+//! a tracking law plus a disturbance observer on a nominal model), [`presets`] (the paper's
+//! controller and its baselines, ready-made) and [`state`] (controller states a simulator
+//! integrates); the [`Controller`] trait and its inputs and outputs are here.
 
-use crate::dynamics::SingularInertia;
+pub mod observer_based;
+pub mod presets;
+pub mod state;
+
+use crate::controller::state::StateVector;
 use crate::gains::GainError;
-use crate::state::StateVector;
+use crate::model::dynamics::SingularInertia;
 
 /// Desired trajectory at one instant: `q_d`, `q̇_d`, `q̈_d` (paper (12), (17)).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -51,7 +60,7 @@ pub struct Measurement<const N: usize> {
 /// Where the `q̈` passed to [`Controller::state_derivative`] should come from.
 ///
 /// Only observers whose surface contains `dê/dt` need it — FASMDOB with
-/// [`ObserverSurface::Derivative`](crate::fasmdob::ObserverSurface::Derivative), the
+/// [`ObserverSurface::Derivative`](crate::observers::fasmdob::ObserverSurface::Derivative), the
 /// reading of (9) under which Appendix (A2) `σ = T̂ − T` holds. The simulator reads
 /// [`Controller::acceleration_source`] and supplies `q̈` accordingly.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -60,7 +69,7 @@ pub enum AccelerationSource {
     /// have used: (A2) needs `q̈` exactly). Not available on hardware.
     Plant,
     /// An estimate from measured velocities at the control rate: the simulator runs an
-    /// [`AccelerationEstimator`](crate::accel::AccelerationEstimator) with this cutoff on
+    /// [`AccelerationEstimator`](crate::observers::acceleration_estimator::AccelerationEstimator) with this cutoff on
     /// the sampled `q̇` and passes its output.
     Estimated {
         /// Cutoff frequency of the first-order low-pass, Hz (`∞` = raw difference).

@@ -39,7 +39,7 @@
 //! **Derivative of the surface.** `ṡ = ë + D(e, ė)` with
 //! `D = K₁ė + K₂ b₁|e|^{b₁−1} ė + K₃ Ξ₁'(e) ė` — note the factor `b₁` (from
 //! `d/dt sig^{b₁}(e) = b₁|e|^{b₁−1}ė`), which (17), (21) and (23) drop, and the `K₁ė` term,
-//! which the first line of (23) drops. See [`crate::reaching`] for the torque.
+//! which the first line of (23) drops. See [`crate::laws::reaching_laws`] for the torque.
 //!
 //! **Finding: Table 2 makes the origin of the sliding motion unstable.** Table 2 has
 //! `B₁ = 0.3 > 2(g₂−1)/π ≈ 0.191`, i.e. `c < 1`; with `g₁ = 0.7 < c = 0.829` this gives
@@ -54,7 +54,7 @@
 
 use crate::controller::Diagnostics;
 use crate::gains::{rule, GainCheck, GainError, GainSet, Rule, Severity};
-use crate::law::SlidingSurface;
+use crate::laws::SlidingSurface;
 use crate::math::{powf, sgn, sig, sin_cos, PowBase};
 use core::f64::consts::{FRAC_PI_2, PI};
 

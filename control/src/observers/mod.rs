@@ -10,12 +10,20 @@
 //! [`forward_dynamics`](crate::Dynamics::forward_dynamics)`(q, q̇, τ)`; the composed controller
 //! computes it once and hands it to the observer in [`ObserverInput`].
 //!
-//! Implementations: [`Fasmdob`](crate::fasmdob::Fasmdob) (paper (8)–(11), adaptive or fixed
-//! `χ̂`), [`Ftdob`](crate::ftdob::Ftdob) (super-twisting / uniform differentiator observer) and
+//! Implementations: [`Fasmdob`](crate::observers::fasmdob::Fasmdob) (paper (8)–(11), adaptive or fixed
+//! `χ̂`), [`Ftdob`](crate::observers::ftdob::Ftdob) (super-twisting / uniform differentiator observer) and
 //! [`NoObserver`] (`T̂ ≡ 0`, the paper's Case 3 "NFTSMC without FASMDOB").
+//!
+//! Files: [`fasmdob`] (the paper's observer), [`ftdob`] (the FTDOB / FXTDOB baseline),
+//! [`acceleration_estimator`] (the filtered `q̈` FASMDOB's derivative surface can use instead
+//! of the plant's); the trait [`DisturbanceObserver`] and [`NoObserver`] are here.
 
+pub mod acceleration_estimator;
+pub mod fasmdob;
+pub mod ftdob;
+
+use crate::controller::state::{NoState, StateVector};
 use crate::controller::{AccelerationSource, ControlError, Diagnostics, Measurement};
-use crate::state::{NoState, StateVector};
 
 /// What an observer sees at one instant.
 #[derive(Clone, Copy, Debug)]
@@ -96,7 +104,7 @@ impl<const N: usize> DisturbanceObserver<N> for NoObserver {
 /// Test support shared by the observer modules.
 #[cfg(test)]
 pub(crate) mod test_support {
-    use crate::state::StateVector;
+    use crate::controller::state::StateVector;
 
     /// One classical RK4 step of a 1-D toy plant `ẋ₂ = a(t, x₂, x)` together with an
     /// observer state `ẋ = k(t, x₂, x)`; `deriv` returns `(a, k)`.

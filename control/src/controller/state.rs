@@ -160,7 +160,7 @@ macro_rules! state_struct {
             $( $(#[$fmeta])* pub $field: [f64; N], )+
         }
 
-        impl<const N: usize> $crate::state::StateVector for $name<N> {
+        impl<const N: usize> $crate::controller::state::StateVector for $name<N> {
             const LEN: usize = N * [$(stringify!($field)),+].len();
 
             #[inline]
@@ -191,9 +191,9 @@ macro_rules! state_struct {
                 &mut block[i % N]
             }
 
-            fn label(i: usize) -> $crate::state::StateLabel {
+            fn label(i: usize) -> $crate::controller::state::StateLabel {
                 assert!(i < Self::LEN, "state index {i} out of range");
-                $crate::state::StateLabel {
+                $crate::controller::state::StateLabel {
                     name: [$(stringify!($field)),+][i / N],
                     index: i % N,
                 }
