@@ -63,7 +63,7 @@
 //!
 //! Finding: with Table 2's `B₁ = 0.3` (outside the paper's bound `B₁ < 2(g₂−1)/π`),
 //! `H₁ < 0` and the origin of the sliding motion is repelling; the error settles near
-//! `±e* = ±5.1·10⁻⁵`, the size of the tracking errors
+//! `±e* = ±5.1·10⁻⁵` ([`NftsmSurface::sliding_equilibrium`]), the size of the tracking errors
 //! the paper reports ([`laws::nftsm_surface`],
 //! `nftsm_surface::tests::table2_sliding_motion_has_spurious_equilibrium`,
 //! `closed_loop_sim::paper_setup_table2_fasmdob_nftsmc`).

@@ -46,7 +46,8 @@
 //! `H₁ ≈ −1.85 < 0` (and `H₂ ≈ 10.6`). On `s = 0` the error obeys `ė = −F(e)` with
 //! `F(e) = K₁e + K₂sig^{b₁}(e) + K₃Ξ₁(e)`, whose slope at the origin is
 //! `K₁ + K₃H₁ ≈ −0.85 < 0` ([`NftsmSurface::origin_slope`]): `e = 0` is repelling and the
-//! sliding motion settles at the nonzero roots `±e*` of `F`, `e* ≈ 5.10·10⁻⁵` rad — the size
+//! sliding motion settles at the nonzero roots `±e*` of `F`, `e* ≈ 5.10·10⁻⁵` rad
+//! ([`NftsmSurface::sliding_equilibrium`]) — the size
 //! of the "average tracking errors" the paper reports (5.59·10⁻⁵, 5.63·10⁻⁵, 6.44·10⁻⁵).
 //! The bound `B₁ < 2(g₂−1)/π` (i.e. `c > 1`) guarantees `H₁ > 0`, `H₂ < 0`. The law is
 //! implemented as printed (so Table 2 reproduces the paper); [`NftsmGains::checks`] flags
@@ -174,6 +175,14 @@ impl<const N: usize> NftsmGains<N> {
         })
     }
 }
+
+/// Lower end of the bracket of [`NftsmSurface::sliding_equilibrium`], as a fraction of `ω_e`.
+pub const E_STAR_BRACKET_LOW: f64 = 1e-12;
+
+/// Bisection steps of [`NftsmSurface::sliding_equilibrium`]: the bracket is at most `ω_e`
+/// wide and floats near a root `r ≥ 10⁻¹²·ω_e` are at least `2⁻⁹²·ω_e` apart, so 200 halvings
+/// always end at two adjacent floats.
+pub const E_STAR_BISECTION_STEPS: usize = 200;
 
 /// `(H₁, H₂)` of (14), as printed after (14) (they are the continuity solution; module docs).
 pub fn h1_h2(g1: f64, g2: f64, big_b1: f64, omega_e: f64) -> (f64, f64) {
@@ -366,6 +375,57 @@ impl<const N: usize> NftsmSurface<N> {
         }
     }
 
+    /// `e*` of coordinate `i`: the positive equilibrium of the ideal sliding motion, where
+    /// the error settles instead of at `0` when the origin is repelling (module docs,
+    /// "Finding"); `None` when there is none to find.
+    ///
+    /// On `s = 0` (13) the error obeys `ė = −F(e)` with
+    /// `F(e) = K₁e + K₂sig^{b₁}(e) + K₃Ξ₁(e)` ([`Self::position_part`]; the sliding motion of
+    /// Case 1 of the paper's proof, (36)–(39)). The paper has no symbol for its root: `e*` is
+    /// FXT's name for the root of `F` in `(0, ω_e)` that `e` settles at when
+    /// `F'(0) = K₁ + K₃H₁ < 0` ([`Self::origin_slope`]). Table 2 gives
+    /// `e* ≈ 5.10·10⁻⁵` rad on every coordinate.
+    ///
+    /// Method: bisection on the bracket `[ω_e·10⁻¹², ω_e]` for [`E_STAR_BISECTION_STEPS`]
+    /// steps, keeping `F(lo) < 0 ≤ F(hi)`; the midpoint of the final bracket is returned.
+    /// The bracket ends where the inner branch of (14) ends: outside `|e| < ω_e`, `Ξ₁ = sig^{g₁}`
+    /// and `F > 0` for positive gains, so the root is inside. Its lower end is relative to
+    /// `ω_e` so that the search does not depend on the units, and small enough
+    /// (`10⁻¹²·ω_e`) that below it the error is zero for any purpose, while `F` is still
+    /// evaluated on normal numbers. The bisection ends at two adjacent floats with
+    /// `F(lo) < 0 ≤ F(hi)`, so a different lower end gives the same result unless rounding
+    /// makes `F` change sign more than once near the root (not the case for Table 2, test
+    /// `sliding_equilibrium_is_a_sign_change_of_f`).
+    ///
+    /// Returns
+    /// * `None` if the origin is not repelling (`K₁ + K₃H₁ ≥ 0`, or not finite) or
+    ///   `F(ω_e) ≤ 0` (no sign change in the bracket; possible only with gains outside the
+    ///   paper's ranges);
+    /// * `Some(ω_e·10⁻¹²)` if `F(ω_e·10⁻¹²) ≥ 0` already: the root is below the bracket
+    ///   (possible when `b₁` is close to 1, where `K₂|e|^{b₁}` overtakes the negative slope
+    ///   only at tiny `|e|`), and the lower end is an upper bound on it;
+    /// * the root otherwise.
+    pub fn sliding_equilibrium(&self, i: usize) -> Option<f64> {
+        let omega_e = self.gains.omega_e[i];
+        let f = |e: f64| self.position_part(i, e);
+        if !(self.origin_slope()[i] < 0.0 && f(omega_e) > 0.0) {
+            return None;
+        }
+        let (mut lo, mut hi) = (omega_e * E_STAR_BRACKET_LOW, omega_e);
+        if f(lo) >= 0.0 {
+            return Some(lo);
+        }
+        for _ in 0..E_STAR_BISECTION_STEPS {
+            let mid = 0.5 * (lo + hi);
+            if f(mid) < 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        Some(0.5 * (lo + hi))
+    }
+
     /// Conventional surface `s̃ᵢ = ė + K₁e + K₂sig^{b₁}(e) + K₃sig^{g₁}(e)` (after (14)).
     pub fn s_tilde(&self, i: usize, e: f64, ed: f64) -> f64 {
         let g = &self.gains;
@@ -529,18 +589,9 @@ mod tests {
         let slope = srf.origin_slope()[0];
         assert!((slope - (1.0 + x.h1)).abs() < 1e-15);
         assert!(slope < -0.8 && slope > -0.9, "origin slope {slope}");
-        // Root of F on (0, ω_e) by bisection.
+        // Root of F on (0, ω_e).
         let f = |e: f64| srf.position_part(0, e);
-        let (mut lo, mut hi) = (1e-9, 0.01);
-        assert!(f(lo) < 0.0 && f(hi) > 0.0);
-        for _ in 0..200 {
-            let mid = 0.5 * (lo + hi);
-            if f(mid) < 0.0 {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
+        let lo = srf.sliding_equilibrium(0).unwrap();
         assert!((lo - 5.10e-5).abs() < 0.01e-5, "e* = {lo}");
         // The ideal sliding motion ė = −F(e) from e(0) = 0.3 ends at e*, not 0.
         let mut e = 0.3;
@@ -563,6 +614,65 @@ mod tests {
         let ok = NftsmSurface::new(g).unwrap();
         assert!(ok.xi(0).h1 > 0.0 && ok.xi(0).h2 < 0.0);
         assert!(ok.origin_slope()[0] > 1.0);
+    }
+
+    /// Bisection of `f` on `[lo, hi]` as [`NftsmSurface::sliding_equilibrium`] does it, for
+    /// other brackets.
+    fn bisect(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
+        for _ in 0..E_STAR_BISECTION_STEPS {
+            let mid = 0.5 * (lo + hi);
+            if f(mid) < 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+
+    #[test]
+    fn sliding_equilibrium_is_a_sign_change_of_f() {
+        let srf = NftsmSurface::new(NftsmGains::paper_table2()).unwrap();
+        for i in 0..3 {
+            let f = |e: f64| srf.position_part(i, e);
+            let r = srf.sliding_equilibrium(i).unwrap();
+            let (below, above) = (r.next_down(), r.next_up());
+            assert!(
+                (f(r) < 0.0 && f(above) >= 0.0) || (f(below) < 0.0 && f(r) >= 0.0),
+                "e* = {r}: F = {}, {}, {}",
+                f(below),
+                f(r),
+                f(above)
+            );
+            // F has one sign change at this resolution: other brackets find the same float.
+            for lo in [1e-15, 1e-9, 0.05e-12, 1e-5] {
+                assert_eq!(bisect(f, lo, 0.05).to_bits(), r.to_bits(), "lower end {lo}");
+            }
+            assert_eq!(bisect(f, 1e-15, 0.01).to_bits(), r.to_bits());
+        }
+    }
+
+    #[test]
+    fn sliding_equilibrium_absent_or_below_the_bracket() {
+        // Origin attracting (B1 inside the paper's bound): no e*.
+        let mut g = NftsmGains::paper_table2();
+        g.big_b1 = [0.1; 3];
+        assert_eq!(NftsmSurface::new(g).unwrap().sliding_equilibrium(0), None);
+        // F(ω_e) ≤ 0 (K1 far below the paper's range): no sign change in the bracket.
+        let mut g = NftsmGains::paper_table2();
+        g.k1[1] = -30.0;
+        let srf = NftsmSurface::new(g).unwrap();
+        assert!(srf.origin_slope()[1] < 0.0 && srf.position_part(1, g.omega_e[1]) <= 0.0);
+        assert_eq!(srf.sliding_equilibrium(1), None);
+        // b1 close to 1: K2|e|^{b1} overtakes the slope −0.5 only below 10⁻¹²·ω_e, so the
+        // lower end is returned as an upper bound on the root.
+        let mut g = NftsmGains::paper_table2();
+        g.b1[2] = 1.01;
+        g.k1[2] = 1.35; // K1 + K3·H1 ≈ −0.5; at e = 5·10⁻¹⁴, K2|e|^{0.01} ≈ 0.74 > 0.5
+        let srf = NftsmSurface::new(g).unwrap();
+        let lo = g.omega_e[2] * E_STAR_BRACKET_LOW;
+        assert!(srf.origin_slope()[2] < 0.0 && srf.position_part(2, lo) >= 0.0);
+        assert_eq!(srf.sliding_equilibrium(2), Some(lo));
     }
 
     #[test]
