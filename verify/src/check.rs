@@ -176,21 +176,7 @@ fn sliding_equilibrium<const N: usize>(g: &PaperGains<N>, i: usize) -> Option<Sl
         return None;
     }
     let f = |e: f64| srf.position_part(i, e);
-    let e_star = (slope < 0.0 && f(s.omega_e[i]) > 0.0).then(|| {
-        let (mut lo, mut hi) = (s.omega_e[i] * 1e-12, s.omega_e[i]);
-        if f(lo) >= 0.0 {
-            return lo;
-        }
-        for _ in 0..200 {
-            let mid = 0.5 * (lo + hi);
-            if f(mid) < 0.0 {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        0.5 * (lo + hi)
-    });
+    let e_star = srf.sliding_equilibrium(i);
     let (mut e, dt) = (0.3, 1e-3);
     for _ in 0..40_000 {
         let k1 = -f(e);

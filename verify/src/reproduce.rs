@@ -375,7 +375,8 @@ fn row_figures(
 }
 
 /// `e*` of Table 2's surface: the positive root of `F(e) = K₁e + K₂sig^{b₁}(e) + K₃Ξ₁(e)`
-/// in `(0, ω_e)` where the origin is repelling (`None` where it is attracting).
+/// in `(0, ω_e)` where the origin is repelling (`None` where it is attracting), by
+/// [`NftsmSurface::sliding_equilibrium`].
 pub fn table2_e_star() -> ([f64; 3], [Option<f64>; 3]) {
     let g = PaperGains::paper_table2();
     let surf = match NftsmSurface::new(g.surface) {
@@ -383,24 +384,7 @@ pub fn table2_e_star() -> ([f64; 3], [Option<f64>; 3]) {
         Err(_) => return ([f64::NAN; 3], [None; 3]),
     };
     let slope = surf.origin_slope();
-    let roots = core::array::from_fn(|i| {
-        if slope[i] >= 0.0 {
-            return None;
-        }
-        let (mut lo, mut hi) = (1e-15, g.surface.omega_e[i]);
-        if surf.position_part(i, lo) >= 0.0 || surf.position_part(i, hi) <= 0.0 {
-            return None;
-        }
-        for _ in 0..200 {
-            let mid = 0.5 * (lo + hi);
-            if surf.position_part(i, mid) < 0.0 {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        Some(0.5 * (lo + hi))
-    });
+    let roots = core::array::from_fn(|i| surf.sliding_equilibrium(i));
     (slope, roots)
 }
 

@@ -227,7 +227,7 @@ impl<const N: usize> Experiment<N> {
         if env.specialized {
             // Constant-folded code for both (the common case; ~35 % faster dynamics), and
             // one evaluation of H and Cq̇ + g per state for the plant and the nominal
-            // model H₀ = fH alike (fxt_control::shared).
+            // model H₀ = fH alike (fxt_control::model::stage_cache).
             let cache = StageCache::new();
             let plant = Shared::new(G::specialized(), &cache);
             let nominal = Scaled::new(Shared::new(G::specialized(), &cache), f).map_err(ge)?;
