@@ -5,7 +5,7 @@
 //! - [`model::Model`]: the generated dynamics of a model compiled into the module
 //!   (`fxt_generated`), evaluated on NumPy arrays, one state or a batch per call.
 //! - [`verify`]: `simulate`, `check`, `synthesize` and `certify`, which call the
-//!   `fxt_verify` library exactly as the `verify` CLI does and return what its `--json`
+//!   FXT library crates (`fxt-sim`, `fxt-proof`, `fxt-certify`, `fxt-synth`) exactly as the `verify` CLI does and return what its `--json`
 //!   output holds, as Python objects.
 //!
 //! Errors become Python exceptions carrying the message the CLI prints after `error: `

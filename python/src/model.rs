@@ -6,8 +6,9 @@
 //! crossing of the Python boundary and runs without the GIL.
 
 use crate::arrays::States;
-use crate::errors::{detached, value_error};
+use crate::errors::{detached, library_error, value_error};
 use fxt_control::{Dynamics, GeneratedModel, SingularInertia};
+use fxt_sim::model::{ModelHandle, ModelVisitor};
 use numpy::PyArrayDyn;
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
@@ -151,6 +152,18 @@ struct Built {
     inner: Box<dyn Erased>,
 }
 
+/// [`build`] as a [`ModelVisitor`].
+struct Build<'a, 'py> {
+    params: Option<&'a Bound<'py, PyDict>>,
+}
+
+impl ModelVisitor for Build<'_, '_> {
+    type Output = PyResult<Built>;
+    fn visit<G: GeneratedModel<N>, const N: usize>(self) -> Self::Output {
+        build::<G, N>(self.params)
+    }
+}
+
 /// The URDF's numbers of model `G` with `overrides` applied: the `Specialized` variant if
 /// they equal the URDF's, else the parametrised one.
 fn build<G: GeneratedModel<N>, const N: usize>(
@@ -266,13 +279,8 @@ impl Model {
     #[new]
     #[pyo3(signature = (name, params = None))]
     fn new(name: &str, params: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
-        let b = fxt_generated::with_model!(name, m => build::<m::Generated, { m::DOF }>(params))
-            .ok_or_else(|| {
-            value_error(format!(
-                "unknown model \"{name}\"; generated models: {}",
-                fxt_verify::check::model_names()
-            ))
-        })??;
+        let model = ModelHandle::resolve(name).map_err(|e| library_error(&e))?;
+        let b = model.dispatch(Build { params })?;
         let n = b.coordinates.len();
         let zeros = vec![0.0; n];
         let free_floating = b

@@ -6,9 +6,10 @@
 //! Range checks are left to the library, which names the field (so `nan` in a gain dict is
 //! reported exactly as in a gain file).
 //!
-//! **Overrides** are the `--set key.path=value` of the CLI: `{"simulation.dt": 5e-4}` and
-//! `{"simulation": {"dt": 5e-4}}` both give `simulation.dt=0.0005` (nested dicts are
-//! flattened, so an override changes one field, not a whole table).
+//! **Overrides** are the `--set key.path=value` of the CLI, as typed values:
+//! `{"simulation.dt": 5e-4}` and `{"simulation": {"dt": 5e-4}}` both set `simulation.dt`
+//! to 0.0005 (nested dicts are flattened, so an override changes one field, not a whole
+//! table).
 //!
 //! **Reports** are serialised by `serde_json`, exactly as the CLI's `--json` prints them,
 //! and read back by Python's `json.loads`: the Python objects are the ones the CLI's
@@ -83,9 +84,13 @@ pub fn to_toml_text(d: &Bound<'_, PyDict>, path: &str) -> PyResult<String> {
     toml::to_string(&t).map_err(|e| value_error(format!("{path}: cannot be written as TOML: {e}")))
 }
 
-/// Appends the `key.path=value` overrides of dict `d` to `sets` (module docs); `prefix`
+/// Appends the `(key.path, value)` overrides of dict `d` to `out` (module docs); `prefix`
 /// is the key path so far.
-pub fn overrides(d: &Bound<'_, PyDict>, prefix: &str, sets: &mut Vec<String>) -> PyResult<()> {
+pub fn overrides(
+    d: &Bound<'_, PyDict>,
+    prefix: &str,
+    out: &mut Vec<(String, toml::Value)>,
+) -> PyResult<()> {
     for (k, v) in d.iter() {
         let key: String = k.extract().map_err(|_| {
             value_error(format!(
@@ -105,30 +110,11 @@ pub fn overrides(d: &Bound<'_, PyDict>, prefix: &str, sets: &mut Vec<String>) ->
         };
         // A dict changes its fields one by one (an empty one changes nothing).
         match v.cast::<PyDict>() {
-            Ok(sub) => overrides(sub, &path, sets)?,
-            Err(_) => {
-                let value = to_toml(&v, &path)?;
-                sets.push(format!("{path}={value}"));
-            }
+            Ok(sub) => overrides(sub, &path, out)?,
+            Err(_) => out.push((path.clone(), to_toml(&v, &path)?)),
         }
     }
     Ok(())
-}
-
-/// `x` as a TOML float (`nan` and `inf` included, so that validation, not the TOML
-/// parser, reports them), as the CLI writes its flags.
-pub fn toml_f64(x: f64) -> String {
-    toml::Value::Float(x).to_string()
-}
-
-/// One value as a TOML number (it applies to every coordinate), several as an array, as
-/// the CLI writes `--accuracy` and `--torque-limit`.
-pub fn toml_list(v: &[f64]) -> String {
-    let parts: Vec<String> = v.iter().map(|x| toml_f64(*x)).collect();
-    match parts.len() {
-        1 => parts[0].clone(),
-        _ => format!("[{}]", parts.join(", ")),
-    }
 }
 
 /// Argument `name`: one number or a sequence of numbers (list, tuple, NumPy array).

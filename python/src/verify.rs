@@ -1,43 +1,37 @@
 //! `fxt.simulate`, `fxt.check`, `fxt.synthesize`, `fxt.certify`: the `verify` CLI's
 //! subcommands as Python functions.
 //!
-//! Each maps its keyword arguments onto the library's inputs as the CLI maps its flags
-//! (`budget=` is `--budget`, i.e. the override `requirement.budget=…`; flags win over
-//! `overrides`, which win over the scenario file), calls the same `fxt_verify` function,
-//! and returns what `--json` prints, parsed into Python objects ([`crate::values`]).
-//! A report that is "not ok" (a failing check or certificate, a synthesis that found
-//! nothing) is returned, not raised: its `ok` is `False`.
+//! Each fills the library's typed request from its keyword arguments, as the CLI fills it
+//! from its flags (`budget=` is `--budget`; keyword arguments win over `overrides`, which
+//! win over the scenario file), runs it, and returns what `--json` prints, parsed into
+//! Python objects ([`crate::values`]). Defaults and validation are the library's: a
+//! keyword argument left out takes the request's default. A report that is "not ok" (a
+//! failing check or certificate, a synthesis that found nothing) is returned, not raised:
+//! its `ok` is `False`.
 //!
-//! A gain set or template given as a dict is validated as a gain file (errors name it
-//! `gains (dict)`), then written to a temporary file for the call — reports and
-//! certificates name that file, which is removed afterwards; pass a path to certify a file
-//! that stays.
+//! A gain set or template given as a dict goes in as TOML text, read once like a file
+//! (errors, reports and certificates name it `gains (dict)`); pass a path to certify a
+//! file that stays.
 
 use crate::errors::{detached, library_error, value_error};
-use crate::values::{self, json_to_py, toml_f64, toml_list};
-use fxt_verify::bounds::ProofConstants;
-use fxt_verify::certify::{self as certify_lib, Horizon, SweepOptions};
-use fxt_verify::check::{self as check_lib, CheckOptions};
-use fxt_verify::gains_file;
-use fxt_verify::scenario::{self, RunError, Scenario};
-use fxt_verify::synth::{self, program::GAINS, SynthOptions};
+use crate::values::{self, json_to_py};
+use fxt_certify::{self as certify_lib, CertifyRequest, Shard, SweepRequest};
+use fxt_proof::check::{CheckOptions, CheckRequest, PremiseBounds};
+use fxt_sim::request::{ScenarioPatch, ScenarioRequest, SimulateRequest, TorqueLimit};
+use fxt_sim::scenario::RunError;
+use fxt_sim::source::Source;
+use fxt_synth::{self as synth, SynthOptions, SynthRequest};
 use pyo3::exceptions::{PyAttributeError, PyKeyError, PyOSError, PyRuntimeError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Mutex;
-
-/// Where a scenario comes from.
-enum Source {
-    /// A scenario file.
-    File(PathBuf),
-    /// A dict, as TOML text.
-    Text(String),
-}
 
 /// Label of a scenario given as a dict (in messages and reports).
 const SCENARIO_DICT: &str = "(scenario dict)";
+
+/// Label of a scenario given only by keyword arguments.
+const KEYWORDS: &str = "(keyword arguments)";
 
 fn type_name(v: &Bound<'_, PyAny>) -> String {
     v.get_type()
@@ -46,13 +40,16 @@ fn type_name(v: &Bound<'_, PyAny>) -> String {
         .unwrap_or_else(|_| "?".into())
 }
 
-/// Argument `name`: a path (`str` or `os.PathLike`) or a dict.
-fn source(v: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<Option<Source>> {
+/// Argument `name`: a path (`str` or `os.PathLike`) or a dict (labelled `label`).
+fn source(v: Option<&Bound<'_, PyAny>>, name: &str, label: &str) -> PyResult<Option<Source>> {
     let Some(v) = v.filter(|v| !v.is_none()) else {
         return Ok(None);
     };
     if let Ok(d) = v.cast::<PyDict>() {
-        return Ok(Some(Source::Text(values::to_toml_text(d, name)?)));
+        return Ok(Some(Source::Text {
+            label: label.to_string(),
+            text: values::to_toml_text(d, name)?,
+        }));
     }
     v.extract::<PathBuf>()
         .map(|p| Some(Source::File(p)))
@@ -64,20 +61,20 @@ fn source(v: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<Option<Source>> 
         })
 }
 
-/// The overrides of dict `d` as `--set` strings.
-fn sets_of(d: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<String>> {
-    let mut sets = Vec::new();
+/// The overrides of dict `d` as (field path, value).
+fn overrides_of(d: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<(String, toml::Value)>> {
+    let mut out = Vec::new();
     if let Some(d) = d {
-        values::overrides(d, "", &mut sets)?;
+        values::overrides(d, "", &mut out)?;
     }
-    Ok(sets)
+    Ok(out)
 }
 
 fn run_error(e: RunError) -> PyErr {
     match &e {
         RunError::Sim { .. } => PyRuntimeError::new_err(e.to_string()),
         RunError::Output { .. } => PyOSError::new_err(e.to_string()),
-        RunError::Scenario(_) => library_error(&e),
+        RunError::Scenario(_) | RunError::Request(_) => library_error(&e),
     }
 }
 
@@ -254,37 +251,23 @@ pub fn simulate(
     scenario: Option<&Bound<'_, PyAny>>,
     overrides: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Simulation> {
-    let sets = sets_of(overrides)?;
-    let (sc, file) = match source(scenario, "scenario")? {
-        Some(Source::File(p)) => (
-            Scenario::load_with(&p, &sets).map_err(|e| library_error(&e))?,
-            p.display().to_string(),
-        ),
-        other => {
-            let (text, file) = match other {
-                Some(Source::Text(t)) => (t, SCENARIO_DICT),
-                _ => (String::new(), "(keyword arguments)"),
-            };
-            let mut sc =
-                Scenario::from_toml_with(&text, file, &sets).map_err(|e| library_error(&e))?;
-            sc.name.get_or_insert_with(|| "simulation".into());
-            (sc, file.to_string())
-        }
+    let patch = ScenarioPatch {
+        values: overrides_of(overrides)?,
+        ..ScenarioPatch::default()
     };
-    let run = detached(py, || scenario::run(&sc, &file, true).map_err(run_error))?;
+    let request = SimulateRequest {
+        record: true,
+        ..SimulateRequest::new(
+            source(scenario, "scenario", SCENARIO_DICT)?,
+            patch,
+            KEYWORDS,
+        )
+    };
+    let (resolved, run) = detached(py, || request.run().map_err(run_error))?;
+    let sc = resolved.scenario;
     let stats = json_to_py(py, &run.stats)?;
     let metrics = json_to_py(py, &run.metrics)?;
-    let summary = json_to_py(
-        py,
-        &serde_json::json!({
-            "scenario": sc.name(),
-            "controller": run.controller,
-            "coordinates": run.coordinates,
-            "metrics": run.metrics,
-            "stats": run.stats,
-            "files": Vec::<String>::new(),
-        }),
-    )?;
+    let summary = json_to_py(py, &run.summary(&[]))?;
     let n = run.coordinates.len();
     let (t, signals) = match run.series {
         Some(s) => {
@@ -338,51 +321,37 @@ struct ScenarioArgs<'a, 'py> {
 }
 
 impl ScenarioArgs<'_, '_> {
-    /// The scenario for `model`, with `extra` overrides after `overrides` and before the
-    /// requirement arguments (the CLI's order).
-    fn scenario(&self, model: &str, extra: &[String]) -> PyResult<(Scenario, String)> {
-        let mut sets = sets_of(self.overrides)?;
-        sets.extend_from_slice(extra);
-        if let Some(b) = self.budget {
-            sets.push(format!("requirement.budget={}", toml_f64(b)));
-        }
-        if let Some(a) = self.accuracy {
-            sets.push(format!(
-                "requirement.accuracy={}",
-                toml_list(&values::numbers(a, "accuracy")?)
-            ));
-        }
-        if let Some(t) = self.torque_limit {
-            match t.cast::<PyString>() {
-                Ok(s) if s.to_cow()?.trim() == "urdf" => {
-                    sets.push("requirement.torque_limit=\"urdf\"".into())
-                }
-                Ok(s) => {
-                    return Err(value_error(format!(
-                        "torque_limit = {:?}: expected numbers or \"urdf\"",
-                        s.to_cow()?
-                    )))
-                }
-                Err(_) => sets.push(format!(
-                    "requirement.torque_limit={}",
-                    toml_list(&values::numbers(t, "torque_limit")?)
-                )),
-            }
-        }
-        match source(self.scenario, "scenario")? {
-            Some(Source::File(p)) => check_lib::scenario_for(Some(model), Some(&p), &sets),
-            Some(Source::Text(text)) => {
-                check_lib::model_agrees(&text, SCENARIO_DICT, model)
-                    .map_err(|e| library_error(&e))?;
-                let mut all = vec![format!("model={}", toml::Value::String(model.into()))];
-                all.extend(sets);
-                Scenario::from_toml_with(&text, SCENARIO_DICT, &all)
-                    .map(|sc| (sc, SCENARIO_DICT.to_string()))
-                    .map_err(Into::into)
-            }
-            None => check_lib::scenario_for(Some(model), None, &sets),
-        }
-        .map_err(|e| library_error(&e))
+    /// The scenario request for `model` (the CLI's `--model --scenario --set --budget
+    /// --accuracy --torque-limit`).
+    fn request(&self, model: &str) -> PyResult<ScenarioRequest> {
+        let accuracy = self
+            .accuracy
+            .map(|a| values::numbers(a, "accuracy"))
+            .transpose()?;
+        Ok(ScenarioRequest {
+            source: source(self.scenario, "scenario", SCENARIO_DICT)?,
+            model: Some(model.to_string()),
+            patch: ScenarioPatch {
+                values: overrides_of(self.overrides)?,
+                budget: self.budget,
+                accuracy,
+                torque_limit: self.torque_limit.map(torque_limit).transpose()?,
+                ..ScenarioPatch::default()
+            },
+            ..ScenarioRequest::default()
+        })
+    }
+}
+
+/// `torque_limit`: `"urdf"`, a number or a sequence of numbers.
+fn torque_limit(t: &Bound<'_, PyAny>) -> PyResult<TorqueLimit> {
+    match t.cast::<PyString>() {
+        Ok(s) if s.to_cow()?.trim() == "urdf" => Ok(TorqueLimit::Urdf),
+        Ok(s) => Err(value_error(format!(
+            "torque_limit = {:?}: expected numbers or \"urdf\"",
+            s.to_cow()?
+        ))),
+        Err(_) => Ok(TorqueLimit::Values(values::numbers(t, "torque_limit")?)),
     }
 }
 
@@ -399,67 +368,23 @@ struct BoundArgs<'a, 'py> {
 
 impl BoundArgs<'_, '_> {
     fn options(&self) -> PyResult<CheckOptions> {
-        let constants = ProofConstants::overridden(self.gamma0, self.rho_v, self.eta_s)
-            .map_err(|c| value_error(format!("{} = {}: {}", c.name, c.value, c.requirement)))?;
         let list = |v: Option<&Bound<'_, PyAny>>, name: &str| {
             v.map(|v| values::numbers(v, name)).transpose()
         };
-        Ok(CheckOptions {
-            constants,
+        let premise = PremiseBounds {
             t_bound: list(self.t_bound, "t_bound")?,
             t_rate_bound: list(self.t_rate_bound, "t_rate_bound")?,
             t_jump_bound: list(self.t_jump_bound, "t_jump_bound")?,
-        })
+        };
+        CheckOptions::new(self.gamma0, self.rho_v, self.eta_s, premise)
+            .map_err(|e| library_error(&e))
     }
 }
 
-/// A gain file for one call: the caller's, or a temporary one written from a dict (and
-/// removed when this is dropped).
-struct GainsPath {
-    path: PathBuf,
-    temporary: bool,
-}
-
-impl Drop for GainsPath {
-    fn drop(&mut self) {
-        if self.temporary {
-            let _ = std::fs::remove_file(&self.path);
-        }
-    }
-}
-
-/// Argument `name` (a path or a dict of gain-file sections) as a gain file for `model`.
-fn gains_path(v: &Bound<'_, PyAny>, model: &str, name: &str) -> PyResult<GainsPath> {
-    static COUNTER: AtomicU64 = AtomicU64::new(0);
-    match source(Some(v), name)? {
-        Some(Source::File(path)) => Ok(GainsPath {
-            path,
-            temporary: false,
-        }),
-        Some(Source::Text(text)) => {
-            let label = format!("{name} (dict)");
-            // An unknown model is left to the library, which names it like the CLI.
-            if let Some(Err(e)) = fxt_generated::with_model!(model, m => {
-                gains_file::parse_file::<{ m::DOF }>(&text, &label, model).map(|_| ())
-            }) {
-                return Err(library_error(&e));
-            }
-            let path = std::env::temp_dir().join(format!(
-                "fxt-{name}-{}-{}.toml",
-                std::process::id(),
-                COUNTER.fetch_add(1, Ordering::Relaxed)
-            ));
-            std::fs::write(&path, text)
-                .map_err(|e| PyOSError::new_err(format!("{}: {e}", path.display())))?;
-            Ok(GainsPath {
-                path,
-                temporary: true,
-            })
-        }
-        None => Err(value_error(format!(
-            "{name}: expected a gain file path or a dict"
-        ))),
-    }
+/// Argument `name`: a gain file path or a dict of gain-file sections.
+fn gains_source(v: &Bound<'_, PyAny>, name: &str) -> PyResult<Source> {
+    source(Some(v), name, &format!("{name} (dict)"))?
+        .ok_or_else(|| value_error(format!("{name}: expected a gain file path or a dict")))
 }
 
 /// Checks a gain set (``verify check --json``): every condition of the paper, the
@@ -495,50 +420,44 @@ pub fn check<'py>(
     t_rate_bound: Option<&Bound<'py, PyAny>>,
     t_jump_bound: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let o = BoundArgs {
-        gamma0,
-        rho_v,
-        eta_s,
-        t_bound,
-        t_rate_bound,
-        t_jump_bound,
-    }
-    .options()?;
-    let (sc, label) = ScenarioArgs {
-        scenario,
-        overrides,
-        budget,
-        accuracy,
-        torque_limit,
-    }
-    .scenario(model, &[])?;
-    let g = gains_path(gains, model, "gains")?;
-    let r = detached(py, || {
-        check_lib::check_file(&sc, &label, &g.path, &o).map_err(|e| library_error(&e))
-    })?;
+    let request = CheckRequest {
+        scenario: ScenarioArgs {
+            scenario,
+            overrides,
+            budget,
+            accuracy,
+            torque_limit,
+        }
+        .request(model)?,
+        gains: gains_source(gains, "gains")?,
+        options: BoundArgs {
+            gamma0,
+            rho_v,
+            eta_s,
+            t_bound,
+            t_rate_bound,
+            t_jump_bound,
+        }
+        .options()?,
+    };
+    let r = detached(py, || request.run().map_err(|e| library_error(&e)))?;
     json_to_py(py, &r)
 }
 
 /// The effort weights of a synthesis from dict `w` (decision gain -> weight; the CLI's
 /// `--weights K4=2,K_s=0.1`).
 fn weights(w: Option<&Bound<'_, PyDict>>) -> PyResult<[f64; 9]> {
-    let mut out = [1.0; 9];
-    let keys: Vec<&str> = GAINS.iter().map(|(_, k)| *k).collect();
+    let mut items = Vec::new();
     for (k, v) in w.into_iter().flat_map(|d| d.iter()) {
         let key: String = k
             .extract()
             .map_err(|_| value_error("weights: keys must be decision gain names (str)"))?;
-        let j = keys.iter().position(|x| *x == key).ok_or_else(|| {
-            value_error(format!(
-                "weights: unknown gain `{key}`; decision gains: {}",
-                keys.join(", ")
-            ))
-        })?;
-        out[j] = v
+        let value = v
             .extract()
             .map_err(|_| value_error(format!("weights[{key:?}]: expected a number")))?;
+        items.push((key, value));
     }
-    Ok(out)
+    synth::weights(&items).map_err(|e| library_error(&e))
 }
 
 /// `synthesize_file` writes its candidate gain file to a name made from the process id
@@ -559,8 +478,8 @@ static SYNTHESIS: Mutex<()> = Mutex::new(());
 #[pyfunction]
 #[pyo3(signature = (
     model, *, budget = None, accuracy = None, torque_limit = None, scenario = None,
-    overrides = None, template = None, weights = None, min_gain = 1e-3, max_gain = 1e5,
-    samples = 64, confirm = true, seed = 1, search = true, rounds = 6, out = None
+    overrides = None, template = None, weights = None, min_gain = None, max_gain = None,
+    samples = None, confirm = true, seed = None, search = true, rounds = None, out = None
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn synthesize<'py>(
@@ -573,77 +492,75 @@ pub fn synthesize<'py>(
     overrides: Option<&Bound<'py, PyDict>>,
     template: Option<&Bound<'py, PyAny>>,
     weights: Option<&Bound<'py, PyDict>>,
-    min_gain: f64,
-    max_gain: f64,
-    samples: usize,
+    min_gain: Option<f64>,
+    max_gain: Option<f64>,
+    samples: Option<usize>,
     confirm: bool,
-    seed: u64,
+    seed: Option<u64>,
     search: bool,
-    rounds: usize,
+    rounds: Option<usize>,
     out: Option<PathBuf>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let (sc, label) = ScenarioArgs {
-        scenario,
-        overrides,
-        budget,
-        accuracy,
-        torque_limit,
-    }
-    .scenario(model, &[])?;
-    let o = SynthOptions {
+    let d = SynthOptions::default();
+    let options = SynthOptions {
         weights: self::weights(weights)?,
-        gain_box: [min_gain, max_gain],
+        gain_box: [
+            min_gain.unwrap_or(d.gain_box[0]),
+            max_gain.unwrap_or(d.gain_box[1]),
+        ],
         search_exponents: search,
         search_constants: search,
-        rounds,
-        samples: if confirm { samples } else { 0 },
-        seed,
-        ..SynthOptions::default()
+        rounds: rounds.unwrap_or(d.rounds),
+        samples: if confirm {
+            samples.unwrap_or(d.samples)
+        } else {
+            0
+        },
+        seed: seed.unwrap_or(d.seed),
+        ..d
     };
-    let template = template
-        .filter(|t| !t.is_none())
-        .map(|t| gains_path(t, model, "template"))
-        .transpose()?;
+    let request = SynthRequest {
+        scenario: ScenarioArgs {
+            scenario,
+            overrides,
+            budget,
+            accuracy,
+            torque_limit,
+        }
+        .request(model)?,
+        template: template
+            .filter(|t| !t.is_none())
+            .map(|t| gains_source(t, "template"))
+            .transpose()?,
+        options,
+        out,
+    };
     let r = detached(py, || {
         let _one = SYNTHESIS.lock().unwrap_or_else(|p| p.into_inner());
-        synth::synthesize_file(
-            &sc,
-            &label,
-            template.as_ref().map(|t| t.path.as_path()),
-            &o,
-            out.as_deref(),
-            &certify_lib::Silent,
-        )
-        .map_err(|e| library_error(&e))
+        request
+            .run(&certify_lib::Silent)
+            .map_err(|e| library_error(&e))
     })?;
     json_to_py(py, &r)
 }
 
 /// `shard`: `"i/N"` or `(i, N)`.
-fn shard(v: Option<&Bound<'_, PyAny>>) -> PyResult<(usize, usize)> {
+fn shard(v: Option<&Bound<'_, PyAny>>) -> PyResult<Shard> {
     let Some(v) = v.filter(|v| !v.is_none()) else {
-        return Ok((0, 1));
+        return Ok(Shard::WHOLE);
     };
-    let bad = || {
-        value_error(format!(
-            "shard = {}: expected \"i/N\" or (i, N) with 0 <= i < N",
-            v.repr().map(|r| r.to_string()).unwrap_or_default()
-        ))
-    };
-    let (i, n) = if let Ok(s) = v.cast::<PyString>() {
-        let s = s.to_cow()?;
-        let (i, n) = s.split_once('/').ok_or_else(bad)?;
-        (
-            i.trim().parse().map_err(|_| bad())?,
-            n.trim().parse().map_err(|_| bad())?,
-        )
+    let shard = if let Ok(s) = v.cast::<PyString>() {
+        s.to_cow()?.parse::<Shard>()
     } else {
-        v.extract::<(usize, usize)>().map_err(|_| bad())?
+        let (i, n) = v.extract::<(usize, usize)>().map_err(|_| {
+            value_error(format!(
+                "shard = {}: expected \"i/N\" or (i, N) with 0 <= i < N",
+                v.repr().map(|r| r.to_string()).unwrap_or_default()
+            ))
+        })?;
+        Shard::new(i, n)
     };
-    if n == 0 || i >= n {
-        return Err(bad());
-    }
-    Ok((i, n))
+    shard.map_err(|e| library_error(&e))
 }
 
 /// Certifies a gain set (``verify certify --json``): the check, confirmed by a sweep of
@@ -660,9 +577,9 @@ fn shard(v: Option<&Bound<'_, PyAny>>) -> PyResult<(usize, usize)> {
 /// fails (nothing is raised for that).
 #[pyfunction]
 #[pyo3(signature = (
-    model, gains, *, samples = None, confidence = certify_lib::CONFIDENCE, epsilon = None,
-    seed = 1, shard = None, duration = None, dt = None,
-    horizon = "bound", settled_dt = certify_lib::SETTLED_DT, out = None, scenario = None,
+    model, gains, *, samples = None, confidence = None, epsilon = None,
+    seed = None, shard = None, duration = None, dt = None,
+    horizon = None, settled_dt = None, out = None, scenario = None,
     overrides = None, budget = None, accuracy = None, torque_limit = None, gamma0 = None,
     rho_v = None, eta_s = None, t_bound = None, t_rate_bound = None, t_jump_bound = None
 ))]
@@ -672,14 +589,14 @@ pub fn certify<'py>(
     model: &str,
     gains: &Bound<'py, PyAny>,
     samples: Option<usize>,
-    confidence: f64,
+    confidence: Option<f64>,
     epsilon: Option<f64>,
-    seed: u64,
+    seed: Option<u64>,
     shard: Option<&Bound<'py, PyAny>>,
     duration: Option<f64>,
     dt: Option<f64>,
-    horizon: &str,
-    settled_dt: f64,
+    horizon: Option<&str>,
+    settled_dt: Option<f64>,
     out: Option<PathBuf>,
     scenario: Option<&Bound<'py, PyAny>>,
     overrides: Option<&Bound<'py, PyDict>>,
@@ -693,66 +610,46 @@ pub fn certify<'py>(
     t_rate_bound: Option<&Bound<'py, PyAny>>,
     t_jump_bound: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    if !(settled_dt.is_finite() && settled_dt >= 0.0) {
-        return Err(value_error(format!(
-            "settled_dt = {settled_dt}: must be finite and >= 0"
-        )));
-    }
-    certify_lib::guarantee::validate(confidence, epsilon).map_err(value_error)?;
-    let samples = match (samples, epsilon) {
-        (Some(_), Some(_)) => {
-            return Err(value_error(
-                "samples and epsilon: give one (epsilon chooses the sample count)",
-            ))
-        }
-        (Some(n), None) => n,
-        (None, Some(e)) => certify_lib::samples_for(e, confidence),
-        (None, None) => 64,
-    };
-    let sweep = SweepOptions {
+    let d = SweepRequest::default();
+    let sweep = SweepRequest {
         samples,
-        confidence,
+        confidence: confidence.unwrap_or(d.confidence),
         epsilon,
-        seed,
+        seed: seed.unwrap_or(d.seed),
         shard: self::shard(shard)?,
         horizon: match horizon {
-            "bound" => Horizon::Bound,
-            "scenario" => Horizon::Scenario,
-            h => {
-                return Err(value_error(format!(
-                    "horizon = {h:?}: expected \"bound\" or \"scenario\""
-                )))
-            }
+            Some(h) => h.parse().map_err(|e| library_error(&e))?,
+            None => d.horizon,
         },
-        settled_dt: (settled_dt > 0.0).then_some(settled_dt),
+        settled_dt: settled_dt.unwrap_or(d.settled_dt),
     };
-    let co = BoundArgs {
-        gamma0,
-        rho_v,
-        eta_s,
-        t_bound,
-        t_rate_bound,
-        t_jump_bound,
-    }
-    .options()?;
-    let mut extra = Vec::new();
-    if let Some(d) = duration {
-        extra.push(format!("duration={}", toml_f64(d)));
-    }
-    if let Some(dt) = dt {
-        extra.push(format!("simulation.dt={}", toml_f64(dt)));
-    }
-    let (sc, label) = ScenarioArgs {
+    let mut scenario = ScenarioArgs {
         scenario,
         overrides,
         budget,
         accuracy,
         torque_limit,
     }
-    .scenario(model, &extra)?;
-    let g = gains_path(gains, model, "gains")?;
+    .request(model)?;
+    scenario.patch.duration = duration;
+    scenario.patch.dt = dt;
+    let request = CertifyRequest {
+        scenario,
+        gains: gains_source(gains, "gains")?,
+        check: BoundArgs {
+            gamma0,
+            rho_v,
+            eta_s,
+            t_bound,
+            t_rate_bound,
+            t_jump_bound,
+        }
+        .options()?,
+        sweep,
+    };
     let c = detached(py, || {
-        let c = certify_lib::certify(&sc, &label, &g.path, &sweep, &co, &certify_lib::Silent)
+        let c = request
+            .run(&certify_lib::Silent)
             .map_err(|e| library_error(&e))?;
         if let Some(out) = &out {
             certify_lib::write_atomic(out, &c).map_err(|e| library_error(&e))?;

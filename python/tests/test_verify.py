@@ -63,7 +63,7 @@ def test_check_with_a_gains_dict_equals_the_file(cli):
         gains = tomllib.load(f)
     want = cli.json("check", "--gains", SYNTH, "--budget", "3")
     got = fxt.check(MODEL, gains, budget=3.0)
-    assert got["gains_file"].endswith(".toml") and got["gains_file"] != SYNTH
+    assert got["gains_file"] == "gains (dict)"
     assert without(got, "gains_file") == without(want, "gains_file")
 
 
@@ -192,14 +192,17 @@ def test_certify_equals_the_cli_json(cli, tmp_path, gains, flags, kwargs):
 
 
 @needs_tomllib
-def test_certify_with_a_gains_dict_certifies_a_temporary_copy(cli, tmp_path):
-    import os
+def test_certify_with_a_gains_dict_certifies_its_text(cli, tmp_path):
+    """A dict goes in as TOML text, read once: no file is written; the certificate names it
+    `gains (dict)` and hashes that text."""
+
 
     with open(SYNTH, "rb") as f:
         gains = tomllib.load(f)
     want = fxt.certify(MODEL, SYNTH, samples=2)
     got = fxt.certify(MODEL, gains, samples=2)
-    assert not os.path.exists(got["gains_file"]), "the temporary gain file is removed after the call"
+    assert got["gains_file"] == "gains (dict)"
+    assert len(got["gains_sha256"]) == 64 and got["gains_sha256"] != want["gains_sha256"]
     assert got["ok"] == want["ok"] and got["measured"] == want["measured"] and got["runs"] == want["runs"]
 
 

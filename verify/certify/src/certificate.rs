@@ -332,13 +332,7 @@ pub fn assemble(
     let req = &report.requirement;
     let m = measured(&runs, n);
     let pb = PhaseBounds::of(&report.chain);
-    let within =
-        |meas: &[f64], bound: &[f64]| meas.iter().zip(bound).all(|(m, b)| b.is_finite() && m <= b);
-    let within_bounds = serde_json::json!({
-        "observer": within(&m.observer, &pb.observer),
-        "reaching": within(&m.reaching, &pb.reaching),
-        "settling": within(&m.settling, &pb.settling),
-    });
+    let within_bounds = within_bounds(&m, &pb);
     let a = assumptions(&runs, &report.premise.bounds);
     let judge = Judge::new(report);
     let violating: Vec<usize> = runs
@@ -349,6 +343,80 @@ pub fn assemble(
     let guarantee = guarantee::guarantee(runs.len(), &violating, o.confidence, o.epsilon);
     let failed: Vec<&RunResult> = runs.iter().filter(|r| r.error.is_some()).collect();
     let mut failures: Vec<String> = report.failures.clone();
+    push_run_failures(&mut failures, duration, &pb, &failed, &a);
+    push_measured_failures(&mut failures, &m, &pb, req);
+    let worst_run = worst_run(&failed, &runs, &pb);
+    Certificate {
+        ok: failures.is_empty(),
+        failures,
+        model: id.model.into(),
+        model_sha256: id.model_sha256,
+        gains_file: id.gains.to_string(),
+        gains_sha256: id.gains_sha256,
+        scenario: id.scenario.into(),
+        scenario_toml: id.scenario_toml,
+        sweep: o.clone(),
+        check_options: id.check_options,
+        requirement: req.clone(),
+        constraints_ok: report.constraints.iter().all(|c| c.ok),
+        violated_constraints: report
+            .constraints
+            .iter()
+            .filter(|c| !c.ok)
+            .map(|c| format!("{} (value {})", c.name, c.value))
+            .collect(),
+        bounds: bounds_json(report),
+        chain: report.chain.clone(),
+        bound_to_measured: PhaseBounds {
+            observer: ratio(&pb.observer, &m.observer),
+            reaching: ratio(&pb.reaching, &m.reaching),
+            settling: ratio(&pb.settling, &m.settling),
+        },
+        phase_bounds: pb,
+        measured: m,
+        within_bounds,
+        assumptions_hold: a.hold,
+        assumptions: a,
+        failed_runs: failed.len(),
+        guarantee,
+        integrator_check,
+        worst_run,
+        runs,
+    }
+}
+
+/// Per phase, whether every measured time is within its (finite) bound.
+fn within_bounds(m: &Measured, pb: &PhaseBounds) -> serde_json::Value {
+    let within =
+        |meas: &[f64], bound: &[f64]| meas.iter().zip(bound).all(|(m, b)| b.is_finite() && m <= b);
+    serde_json::json!({
+        "observer": within(&m.observer, &pb.observer),
+        "reaching": within(&m.reaching, &pb.reaching),
+        "settling": within(&m.settling, &pb.settling),
+    })
+}
+
+/// The check's time bounds, as the certificate's `bounds` object.
+fn bounds_json(report: &CheckReport) -> serde_json::Value {
+    serde_json::json!({
+        "observer": report.bounds.observer,
+        "observer_paper_system": report.bounds.observer_paper_system,
+        "reaching": report.bounds.reaching,
+        "sliding_e1": report.bounds.sliding_e1,
+        "sliding_e2": report.bounds.sliding_e2,
+        "settling": report.settling,
+    })
+}
+
+/// Appends the failures of the sweep as a whole: runs too short to see the settling
+/// bound, runs that stopped, and runs outside the disturbance premise.
+fn push_run_failures(
+    failures: &mut Vec<String>,
+    duration: f64,
+    pb: &PhaseBounds,
+    failed: &[&RunResult],
+    a: &Assumptions,
+) {
     let settle = pb.settling.iter().cloned().fold(0.0, f64::max);
     if duration.is_nan() || duration <= settle {
         failures.push(format!(
@@ -370,6 +438,16 @@ pub fn assemble(
             a.worst_ratio
         ));
     }
+}
+
+/// Appends the failures of the measured worst cases: phase times over their bounds,
+/// settling after the budget, steady error over the accuracy, torque over its limit.
+fn push_measured_failures(
+    failures: &mut Vec<String>,
+    m: &Measured,
+    pb: &PhaseBounds,
+    req: &Requirement,
+) {
     for (phase, meas, bound) in [
         ("observer", &m.observer, &pb.observer),
         ("reaching", &m.reaching, &pb.reaching),
@@ -410,7 +488,12 @@ pub fn assemble(
             }
         }
     }
-    let worst_run = failed.first().map(|r| (*r).clone()).or_else(|| {
+}
+
+/// The run to show: the first that stopped, else the one whose settling time is the
+/// largest fraction of its bound.
+fn worst_run(failed: &[&RunResult], runs: &[RunResult], pb: &PhaseBounds) -> Option<RunResult> {
+    failed.first().map(|r| (*r).clone()).or_else(|| {
         let rel = |r: &RunResult| -> f64 {
             r.probe.as_ref().map_or(0.0, |p| {
                 p.settling_time
@@ -423,49 +506,5 @@ pub fn assemble(
         runs.iter()
             .max_by(|a, b| rel(a).total_cmp(&rel(b)))
             .cloned()
-    });
-    Certificate {
-        ok: failures.is_empty(),
-        failures,
-        model: id.model.into(),
-        model_sha256: id.model_sha256,
-        gains_file: id.gains.to_string(),
-        gains_sha256: id.gains_sha256,
-        scenario: id.scenario.into(),
-        scenario_toml: id.scenario_toml,
-        sweep: o.clone(),
-        check_options: id.check_options,
-        requirement: req.clone(),
-        constraints_ok: report.constraints.iter().all(|c| c.ok),
-        violated_constraints: report
-            .constraints
-            .iter()
-            .filter(|c| !c.ok)
-            .map(|c| format!("{} (value {})", c.name, c.value))
-            .collect(),
-        bounds: serde_json::json!({
-            "observer": report.bounds.observer,
-            "observer_paper_system": report.bounds.observer_paper_system,
-            "reaching": report.bounds.reaching,
-            "sliding_e1": report.bounds.sliding_e1,
-            "sliding_e2": report.bounds.sliding_e2,
-            "settling": report.settling,
-        }),
-        chain: report.chain.clone(),
-        bound_to_measured: PhaseBounds {
-            observer: ratio(&pb.observer, &m.observer),
-            reaching: ratio(&pb.reaching, &m.reaching),
-            settling: ratio(&pb.settling, &m.settling),
-        },
-        phase_bounds: pb,
-        measured: m,
-        within_bounds,
-        assumptions_hold: a.hold,
-        assumptions: a,
-        failed_runs: failed.len(),
-        guarantee,
-        integrator_check,
-        worst_run,
-        runs,
-    }
+    })
 }

@@ -364,16 +364,7 @@ pub fn parse_file<const N: usize>(
             file: file.into(),
             message: e.to_string().trim_end().replace('\n', " "),
         })?;
-    for (k, v) in &table {
-        let known = SECTIONS.iter().any(|(s, _)| s == k) || OPTIONAL_SECTIONS.contains(&k.as_str());
-        if !known || !v.is_table() {
-            return Err(GainFileError::UnknownSection {
-                file: file.into(),
-                section: k.clone(),
-                value: v.to_string(),
-            });
-        }
-    }
+    check_sections(&table, file)?;
     let mut g = PaperGains::<N> {
         observer: zero_observer(),
         surface: zero_surface(),
@@ -386,71 +377,7 @@ pub fn parse_file<const N: usize>(
                 section,
             });
         };
-        let keys: Vec<&str> = FIELDS
-            .iter()
-            .filter(|f| f.section == section)
-            .map(|f| f.key)
-            .collect();
-        if let Some((k, v)) = sec.iter().find(|(k, _)| !keys.contains(&k.as_str())) {
-            return Err(GainFileError::UnknownField {
-                file: file.into(),
-                section: section.into(),
-                field: k.clone(),
-                value: v.to_string(),
-                expected: keys.join(", "),
-            });
-        }
-        for (idx, f) in FIELDS
-            .iter()
-            .enumerate()
-            .filter(|(_, f)| f.section == section)
-        {
-            let Some(v) = sec.get(f.key) else {
-                return Err(GainFileError::MissingField {
-                    file: file.into(),
-                    section,
-                    field: f.key,
-                    doc: f.doc,
-                });
-            };
-            let wrong_type = || GainFileError::WrongType {
-                file: file.into(),
-                section,
-                field: f.key,
-                value: v.to_string(),
-                dof: N,
-            };
-            let values: Vec<f64> = match v {
-                toml::Value::Array(a) => {
-                    if a.len() != N {
-                        return Err(GainFileError::WrongLength {
-                            file: file.into(),
-                            section,
-                            field: f.key,
-                            value: v.to_string(),
-                            len: a.len(),
-                            model: model.into(),
-                            dof: N,
-                        });
-                    }
-                    a.iter()
-                        .map(number)
-                        .collect::<Option<_>>()
-                        .ok_or_else(wrong_type)?
-                }
-                other => vec![number(other).ok_or_else(wrong_type)?; N],
-            };
-            if let Some((index, &value)) = values.iter().enumerate().find(|(_, x)| !x.is_finite()) {
-                return Err(GainFileError::NonFinite {
-                    file: file.into(),
-                    section,
-                    field: f.key,
-                    index,
-                    value,
-                });
-            }
-            slot_mut(&mut g, idx).copy_from_slice(&values);
-        }
+        read_section(&mut g, sec, section, file, model)?;
     }
     let opt = Optional {
         table: &table,
@@ -462,6 +389,109 @@ pub fn parse_file<const N: usize>(
         constants: opt.constants()?,
         premise: opt.premise::<N>()?,
         requirement: opt.requirement::<N>()?,
+    })
+}
+
+/// Checks that every top-level entry is a known section and a table.
+fn check_sections(table: &toml::Table, file: &str) -> Result<(), GainFileError> {
+    for (k, v) in table {
+        let known = SECTIONS.iter().any(|(s, _)| s == k) || OPTIONAL_SECTIONS.contains(&k.as_str());
+        if !known || !v.is_table() {
+            return Err(GainFileError::UnknownSection {
+                file: file.into(),
+                section: k.clone(),
+                value: v.to_string(),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Reads gain section `section` (table `sec`) into `g`: no unknown field, every field
+/// present, each a number or `N` numbers, all finite.
+fn read_section<const N: usize>(
+    g: &mut PaperGains<N>,
+    sec: &toml::Table,
+    section: &'static str,
+    file: &str,
+    model: &str,
+) -> Result<(), GainFileError> {
+    let keys: Vec<&str> = FIELDS
+        .iter()
+        .filter(|f| f.section == section)
+        .map(|f| f.key)
+        .collect();
+    if let Some((k, v)) = sec.iter().find(|(k, _)| !keys.contains(&k.as_str())) {
+        return Err(GainFileError::UnknownField {
+            file: file.into(),
+            section: section.into(),
+            field: k.clone(),
+            value: v.to_string(),
+            expected: keys.join(", "),
+        });
+    }
+    for (idx, f) in FIELDS
+        .iter()
+        .enumerate()
+        .filter(|(_, f)| f.section == section)
+    {
+        let Some(v) = sec.get(f.key) else {
+            return Err(GainFileError::MissingField {
+                file: file.into(),
+                section,
+                field: f.key,
+                doc: f.doc,
+            });
+        };
+        let values = field_values::<N>(v, f, section, file, model)?;
+        if let Some((index, &value)) = values.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+            return Err(GainFileError::NonFinite {
+                file: file.into(),
+                section,
+                field: f.key,
+                index,
+                value,
+            });
+        }
+        slot_mut(g, idx).copy_from_slice(&values);
+    }
+    Ok(())
+}
+
+/// The `N` values of field `f`: an array of `N` numbers, or one number for all.
+fn field_values<const N: usize>(
+    v: &toml::Value,
+    f: &FieldSpec,
+    section: &'static str,
+    file: &str,
+    model: &str,
+) -> Result<Vec<f64>, GainFileError> {
+    let wrong_type = || GainFileError::WrongType {
+        file: file.into(),
+        section,
+        field: f.key,
+        value: v.to_string(),
+        dof: N,
+    };
+    Ok(match v {
+        toml::Value::Array(a) => {
+            if a.len() != N {
+                return Err(GainFileError::WrongLength {
+                    file: file.into(),
+                    section,
+                    field: f.key,
+                    value: v.to_string(),
+                    len: a.len(),
+                    model: model.into(),
+                    dof: N,
+                });
+            }
+            a.iter()
+                .map(number)
+                .collect::<Option<_>>()
+                .ok_or_else(wrong_type)?
+        }
+        other => vec![number(other).ok_or_else(wrong_type)?; N],
     })
 }
 

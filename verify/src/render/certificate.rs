@@ -1,11 +1,26 @@
 //! The text summary of a certificate (`verify certify`, `verify merge`).
 
-use fxt_certify::Certificate;
+use fxt_certify::{Certificate, IntegratorCheck};
+use std::fmt::Write;
 
 /// Human-readable summary.
 pub fn certificate(c: &Certificate) -> String {
-    use std::fmt::Write;
     let mut s = String::new();
+    write_identity(&mut s, c);
+    write_phases(&mut s, c);
+    write_guarantee(&mut s, c);
+    if let Some(ic) = &c.integrator_check {
+        write_integrator_check(&mut s, ic);
+    }
+    write_premise_and_measured(&mut s, c);
+    for f in &c.failures {
+        let _ = writeln!(s, "  FAIL: {f}");
+    }
+    s
+}
+
+/// The verdict, the requirement and the sweep.
+fn write_identity(s: &mut String, c: &Certificate) {
     let _ = writeln!(
         s,
         "certificate for model {} with gains {}: {}",
@@ -31,6 +46,10 @@ pub fn certificate(c: &Certificate) -> String {
         c.sweep.seed,
         c.scenario
     );
+}
+
+/// The table of phase bounds against measured maxima.
+fn write_phases(s: &mut String, c: &Certificate) {
     let _ = writeln!(
         s,
         "  {:<10} {:>36} {:>36} {:>24}",
@@ -64,6 +83,10 @@ pub fn certificate(c: &Certificate) -> String {
             fmt(r, 1, false)
         );
     }
+}
+
+/// The sample-based guarantee.
+fn write_guarantee(s: &mut String, c: &Certificate) {
     let g = &c.guarantee;
     let _ = writeln!(
         s,
@@ -75,33 +98,39 @@ pub fn certificate(c: &Certificate) -> String {
         g.epsilon
             .map_or(String::new(), |e| format!(" (target epsilon {e:e})"))
     );
-    if let Some(ic) = &c.integrator_check {
-        let changes: Vec<String> = ic
-            .max_change
-            .iter()
-            .filter(|(_, d)| *d != 0.0)
-            .map(|(name, d)| format!("{name} {d:.1e}"))
-            .collect();
-        let _ = writeln!(
-            s,
-            "  integrator: RK4 dt {:e} s{}; runs {:?} re-run at dt throughout{}, margin change (of the limit): {}{}",
-            ic.dt,
-            ic.settled_dt
-                .map_or(String::new(), |h| format!(", {h:e} s once in the regions")),
-            ic.rechecked,
-            if ic.fine_in_sweep.is_empty() {
-                String::new()
-            } else {
-                format!(" (runs {:?} kept dt throughout in the sweep)", ic.fine_in_sweep)
-            },
-            if changes.is_empty() { "none".into() } else { changes.join(", ") },
-            if ic.verdict_changed.is_empty() {
-                String::new()
-            } else {
-                format!("; verdict changed on {:?}", ic.verdict_changed)
-            }
-        );
-    }
+}
+
+/// The integrator re-check: runs re-run at the fine step and how the margins moved.
+fn write_integrator_check(s: &mut String, ic: &IntegratorCheck) {
+    let changes: Vec<String> = ic
+        .max_change
+        .iter()
+        .filter(|(_, d)| *d != 0.0)
+        .map(|(name, d)| format!("{name} {d:.1e}"))
+        .collect();
+    let _ = writeln!(
+        s,
+        "  integrator: RK4 dt {:e} s{}; runs {:?} re-run at dt throughout{}, margin change (of the limit): {}{}",
+        ic.dt,
+        ic.settled_dt
+            .map_or(String::new(), |h| format!(", {h:e} s once in the regions")),
+        ic.rechecked,
+        if ic.fine_in_sweep.is_empty() {
+            String::new()
+        } else {
+            format!(" (runs {:?} kept dt throughout in the sweep)", ic.fine_in_sweep)
+        },
+        if changes.is_empty() { "none".into() } else { changes.join(", ") },
+        if ic.verdict_changed.is_empty() {
+            String::new()
+        } else {
+            format!("; verdict changed on {:?}", ic.verdict_changed)
+        }
+    );
+}
+
+/// The disturbance premise against its measurement, steady error and peak torque.
+fn write_premise_and_measured(s: &mut String, c: &Certificate) {
     let a = &c.assumptions;
     let _ = writeln!(
         s,
@@ -123,10 +152,6 @@ pub fn certificate(c: &Certificate) -> String {
         "  peak |tau|: {}",
         fmt(&c.measured.max_abs_torque, 3, true)
     );
-    for f in &c.failures {
-        let _ = writeln!(s, "  FAIL: {f}");
-    }
-    s
 }
 
 fn fmt(v: &[f64], prec: usize, sci: bool) -> String {

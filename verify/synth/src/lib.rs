@@ -471,12 +471,7 @@ pub fn synthesize<G: GeneratedModel<N>, const N: usize>(
         // changes are left to the certificate, which measures the premise itself.
         if a_priori < ESTIMATE_ROUNDS {
             let est = estimate::<G, N>(x, &g, &k);
-            let grew = |e: &[f64], p: &[f64]| {
-                e.iter()
-                    .zip(p)
-                    .any(|(e, p)| *e > p * (1.0 + ESTIMATE_TOLERANCE))
-            };
-            if grew(&est.t_rate_max, &premise.t_rate_max) || grew(&est.t_jump, &premise.t_jump) {
+            if premise_grew(&est, &premise) {
                 premise = raise(&premise, &est);
                 source = "estimated for the previous round's gains".into();
                 rounds.push(round);
@@ -485,44 +480,13 @@ pub fn synthesize<G: GeneratedModel<N>, const N: usize>(
                 continue;
             }
         }
-        let file = GainFile {
-            gains: g,
-            constants: Some(k),
-            premise: Some(premise.clone()),
-            requirement: Some(RequirementRecord {
-                budget: Some(budget),
-                accuracy: Some(x.requirement.accuracy.clone()),
-                torque_limit: x.requirement.torque_limit.clone(),
-            }),
-        };
+        let file = candidate_file(x, g, k, &premise, budget);
         if o.samples == 0 {
             rounds.push(round);
             return Ok(done(Some(file), r, rounds, None, None, notes, started));
         }
         let text = gains_file::file_to_toml(&file, &header(x, &r, o, &premise, &source));
-        std::fs::write(work, &text).map_err(|source| certify::CertifyError::Io {
-            path: work.display().to_string(),
-            source,
-        })?;
-        // Certified from the text just written, parsed once: the certificate hashes it.
-        let candidate = Source::Text {
-            label: work.display().to_string(),
-            text,
-        };
-        let loaded = gains_file::load_source::<N>(&candidate, G::NAME).map_err(CheckError::from)?;
-        let sweep = SweepOptions {
-            samples: o.samples,
-            seed: o.seed,
-            ..SweepOptions::default()
-        };
-        let cert = certify::certify_model::<G, N>(
-            &x.scenario,
-            &x.file,
-            &loaded,
-            &sweep,
-            &CheckOptions::default(),
-            observer,
-        )?;
+        let cert = certify_candidate::<G, N>(x, o, work, text, observer)?;
         if cert.ok {
             rounds.push(round);
             return Ok(done(
@@ -537,27 +501,13 @@ pub fn synthesize<G: GeneratedModel<N>, const N: usize>(
         }
         round.certificate_failures = cert.failures.clone();
         rounds.push(round);
-        let margin = |v: &[f64]| v.iter().map(|v| v * MEASURED_MARGIN).collect();
-        let measured = DisturbanceBounds {
-            t_max: margin(&cert.measured.sup_t),
-            t_rate_max: margin(&cert.measured.sup_t_rate),
-            t_jump: margin(&cert.measured.t_jump),
-        };
-        premise = raise(&premise, &measured);
+        premise = raise(&premise, &measured_premise(&cert));
         source = format!("raised to the certificate's measured maxima x {MEASURED_MARGIN}");
-        if let Some(lim) = &x.requirement.torque_limit {
-            if cert
-                .measured
-                .max_abs_torque
-                .iter()
-                .zip(lim)
-                .any(|(m, l)| m > l)
-            {
-                // More premise rounds do not lower the peak torque: stop and report it.
-                peaks = Some(cert.measured.max_abs_torque.clone());
-                last = Some((k, r));
-                break;
-            }
+        if over_torque_limit(x, &cert) {
+            // More premise rounds do not lower the peak torque: stop and report it.
+            peaks = Some(cert.measured.max_abs_torque.clone());
+            last = Some((k, r));
+            break;
         }
         last = Some((k, r));
     }
@@ -572,6 +522,91 @@ pub fn synthesize<G: GeneratedModel<N>, const N: usize>(
     let mut s = done(None, r, rounds, None, closest, notes, started);
     s.closest_torque_limit = peaks;
     Ok(s)
+}
+
+/// Whether the a-priori premise `est` of new gains exceeds `premise` (rate or jump of
+/// T) by more than [`ESTIMATE_TOLERANCE`] in some coordinate.
+fn premise_grew(est: &DisturbanceBounds, premise: &DisturbanceBounds) -> bool {
+    let grew = |e: &[f64], p: &[f64]| {
+        e.iter()
+            .zip(p)
+            .any(|(e, p)| *e > p * (1.0 + ESTIMATE_TOLERANCE))
+    };
+    grew(&est.t_rate_max, &premise.t_rate_max) || grew(&est.t_jump, &premise.t_jump)
+}
+
+/// The gain file of a candidate: gains `g`, constants `k`, its premise and requirement.
+fn candidate_file<const N: usize>(
+    x: &Experiment<N>,
+    g: PaperGains<N>,
+    k: ProofConstants,
+    premise: &DisturbanceBounds,
+    budget: f64,
+) -> GainFile<N> {
+    GainFile {
+        gains: g,
+        constants: Some(k),
+        premise: Some(premise.clone()),
+        requirement: Some(RequirementRecord {
+            budget: Some(budget),
+            accuracy: Some(x.requirement.accuracy.clone()),
+            torque_limit: x.requirement.torque_limit.clone(),
+        }),
+    }
+}
+
+/// Writes candidate gain file `text` to `work` and certifies it with `o.samples` runs.
+fn certify_candidate<G: GeneratedModel<N>, const N: usize>(
+    x: &Experiment<N>,
+    o: &SynthOptions,
+    work: &Path,
+    text: String,
+    observer: &dyn certify::SweepObserver,
+) -> Result<Certificate, SynthError> {
+    std::fs::write(work, &text).map_err(|source| certify::CertifyError::Io {
+        path: work.display().to_string(),
+        source,
+    })?;
+    // Certified from the text just written, parsed once: the certificate hashes it.
+    let candidate = Source::Text {
+        label: work.display().to_string(),
+        text,
+    };
+    let loaded = gains_file::load_source::<N>(&candidate, G::NAME).map_err(CheckError::from)?;
+    let sweep = SweepOptions {
+        samples: o.samples,
+        seed: o.seed,
+        ..SweepOptions::default()
+    };
+    Ok(certify::certify_model::<G, N>(
+        &x.scenario,
+        &x.file,
+        &loaded,
+        &sweep,
+        &CheckOptions::default(),
+        observer,
+    )?)
+}
+
+/// The disturbance bounds a certificate measured, times [`MEASURED_MARGIN`].
+fn measured_premise(cert: &Certificate) -> DisturbanceBounds {
+    let margin = |v: &[f64]| v.iter().map(|v| v * MEASURED_MARGIN).collect();
+    DisturbanceBounds {
+        t_max: margin(&cert.measured.sup_t),
+        t_rate_max: margin(&cert.measured.sup_t_rate),
+        t_jump: margin(&cert.measured.t_jump),
+    }
+}
+
+/// Whether a certificate's peak |τ| exceeds the requirement's torque limit somewhere.
+fn over_torque_limit<const N: usize>(x: &Experiment<N>, cert: &Certificate) -> bool {
+    x.requirement.torque_limit.as_ref().is_some_and(|lim| {
+        cert.measured
+            .max_abs_torque
+            .iter()
+            .zip(lim)
+            .any(|(m, l)| m > l)
+    })
 }
 
 fn done<const N: usize>(

@@ -118,162 +118,17 @@ impl Scenario {
 
     /// Checks every value that does not depend on the model.
     pub fn validate_settings(&self, file: &str) -> Result<(), ScenarioError> {
-        let inv = |field: &str, value: &dyn fmt::Display, msg: &str| {
-            Err(ScenarioError::invalid(file, field, value, msg))
-        };
-        let pos = |field: &str, v: f64| -> Result<(), ScenarioError> {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                inv(field, &v, "must be finite and > 0")
-            }
-        };
-        pos("duration", self.duration)?;
-        let s = &self.simulation;
-        pos("simulation.dt", s.dt)?;
-        if s.dt > self.duration {
-            return inv("simulation.dt", &s.dt, "must not exceed duration");
-        }
-        pos("simulation.rate_hz", s.rate_hz)?;
-        pos("simulation.record_interval", s.record_interval)?;
-        for (f, v) in [
-            ("simulation.rtol", s.rtol),
-            ("simulation.atol", s.atol),
-            ("simulation.h_init", s.h_init),
-            ("simulation.h_min", s.h_min),
-            ("simulation.h_max", s.h_max),
-            ("simulation.max_abs_q", s.max_abs_q),
-            ("simulation.max_abs_qd", s.max_abs_qd),
-            ("simulation.max_abs_tau", s.max_abs_tau),
-        ] {
-            if let Some(v) = v {
-                pos(f, v)?;
-            }
-        }
-        if s.mode == ModeKind::Sampled && s.integrator == IntegratorKind::Rk4 {
-            let n = (1.0 / (s.rate_hz * s.dt)).round();
-            if n < 1.0 || (n * s.dt * s.rate_hz - 1.0).abs() > 1e-9 {
-                return inv(
-                    "simulation.dt",
-                    &s.dt,
-                    &format!(
-                        "must divide the sample period 1/rate_hz = {} in sampled mode",
-                        1.0 / s.rate_hz
-                    ),
-                );
-            }
-        }
-        let c = &self.controller;
-        if c.acceleration == AccelKind::Estimated {
-            if s.mode != ModeKind::Sampled {
-                return inv(
-                    "controller.acceleration",
-                    &"\"estimated\"",
-                    "needs simulation.mode = \"sampled\" (the estimator runs at the control rate)",
-                );
-            }
-            if c.acceleration_cutoff_hz.is_nan() || c.acceleration_cutoff_hz <= 0.0 {
-                return inv(
-                    "controller.acceleration_cutoff_hz",
-                    &c.acceleration_cutoff_hz,
-                    "must be > 0 (inf = no filtering)",
-                );
-            }
-        }
-        let u = &self.uncertainty;
-        pos("uncertainty.nominal_factor", u.nominal_factor)?;
-        for (w, f) in [
-            (self.metrics.error_window, "metrics.error_window"),
-            (self.metrics.torque_window, "metrics.torque_window"),
-            (self.metrics.estimation_window, "metrics.estimation_window"),
-        ] {
-            if let Some([a, b]) = w {
-                if !(a.is_finite() && b.is_finite() && a >= 0.0 && a < b) {
-                    return inv(
-                        f,
-                        &format!("[{a}, {b}]"),
-                        "must be [start, end] with 0 <= start < end",
-                    );
-                }
-            }
-        }
-        for (f, v) in [
-            ("metrics.error_threshold", self.metrics.error_threshold),
-            (
-                "metrics.estimation_threshold",
-                self.metrics.estimation_threshold,
-            ),
-        ] {
-            if let Some(v) = v {
-                pos(f, v)?;
-            }
-        }
-        if !(self.disturbance.scale.is_finite()) {
-            return inv(
-                "disturbance.scale",
-                &self.disturbance.scale,
-                "must be finite",
-            );
-        }
-        pos("disturbance.speed", self.disturbance.speed)?;
-        if self.reference.kind == SignalKind::None {
-            return inv(
-                "reference.kind",
-                &"\"none\"",
-                "a reference needs paper, harmonic or hold",
-            );
-        }
-        for (name, spec) in [
-            ("reference", &self.reference),
-            ("disturbance", &self.disturbance.as_signal()),
-        ] {
-            if let Some(w) = spec.omega {
-                if !w.is_finite() {
-                    return inv(&format!("{name}.omega"), &w, "must be finite");
-                }
-            }
-            let extra = match spec.kind {
-                SignalKind::Model | SignalKind::Paper | SignalKind::None => [
-                    ("offset", spec.offset.is_some()),
-                    ("sin", spec.sin.is_some()),
-                    ("cos", spec.cos.is_some()),
-                    ("omega", spec.omega.is_some()),
-                ]
-                .into_iter()
-                .find(|(_, set)| *set),
-                SignalKind::Hold => [
-                    ("sin", spec.sin.is_some()),
-                    ("cos", spec.cos.is_some()),
-                    ("omega", spec.omega.is_some()),
-                ]
-                .into_iter()
-                .find(|(_, set)| *set),
-                SignalKind::Harmonic => None,
-            };
-            if let Some((f, _)) = extra {
-                return inv(
-                    &format!("{name}.{f}"),
-                    &"(set)",
-                    &format!("not used by {name}.kind = {:?}", kind_name(spec.kind)),
-                );
-            }
-        }
-        let i = &self.initial;
-        if i.q.is_some() && i.e.is_some() {
-            return inv(
-                "initial.e",
-                &i.e.as_ref().map(|v| v.to_string()).unwrap_or_default(),
-                "give either initial.q or initial.e, not both",
-            );
-        }
-        if i.qd.is_some() && i.ed.is_some() {
-            return inv(
-                "initial.ed",
-                &i.ed.as_ref().map(|v| v.to_string()).unwrap_or_default(),
-                "give either initial.qd or initial.ed, not both",
-            );
-        }
-        Ok(())
+        positive(file, "duration", self.duration)?;
+        validate_simulation(file, &self.simulation, self.duration)?;
+        validate_controller(file, &self.controller, &self.simulation)?;
+        positive(
+            file,
+            "uncertainty.nominal_factor",
+            self.uncertainty.nominal_factor,
+        )?;
+        validate_metrics(file, &self.metrics)?;
+        validate_signals(file, &self.reference, &self.disturbance)?;
+        validate_initial(file, &self.initial)
     }
 
     /// The simulator settings.
@@ -321,6 +176,211 @@ impl Scenario {
             settled_dt: None,
         }
     }
+}
+
+/// An invalid-value error for `field` of scenario `file`.
+fn invalid(
+    file: &str,
+    field: &str,
+    value: &dyn fmt::Display,
+    msg: &str,
+) -> Result<(), ScenarioError> {
+    Err(ScenarioError::invalid(file, field, value, msg))
+}
+
+/// Checks that `v` is finite and > 0.
+fn positive(file: &str, field: &str, v: f64) -> Result<(), ScenarioError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        invalid(file, field, &v, "must be finite and > 0")
+    }
+}
+
+/// Checks `[simulation]`: step, rate, tolerances, divergence bounds, and that a fixed
+/// step divides the sample period in sampled mode.
+fn validate_simulation(file: &str, s: &SimulationSpec, duration: f64) -> Result<(), ScenarioError> {
+    positive(file, "simulation.dt", s.dt)?;
+    if s.dt > duration {
+        return invalid(file, "simulation.dt", &s.dt, "must not exceed duration");
+    }
+    positive(file, "simulation.rate_hz", s.rate_hz)?;
+    positive(file, "simulation.record_interval", s.record_interval)?;
+    for (f, v) in [
+        ("simulation.rtol", s.rtol),
+        ("simulation.atol", s.atol),
+        ("simulation.h_init", s.h_init),
+        ("simulation.h_min", s.h_min),
+        ("simulation.h_max", s.h_max),
+        ("simulation.max_abs_q", s.max_abs_q),
+        ("simulation.max_abs_qd", s.max_abs_qd),
+        ("simulation.max_abs_tau", s.max_abs_tau),
+    ] {
+        if let Some(v) = v {
+            positive(file, f, v)?;
+        }
+    }
+    if s.mode == ModeKind::Sampled && s.integrator == IntegratorKind::Rk4 {
+        let n = (1.0 / (s.rate_hz * s.dt)).round();
+        if n < 1.0 || (n * s.dt * s.rate_hz - 1.0).abs() > 1e-9 {
+            return invalid(
+                file,
+                "simulation.dt",
+                &s.dt,
+                &format!(
+                    "must divide the sample period 1/rate_hz = {} in sampled mode",
+                    1.0 / s.rate_hz
+                ),
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Checks `[controller]`: an estimated acceleration needs sampled mode and a cutoff > 0.
+fn validate_controller(
+    file: &str,
+    c: &ControllerSpec,
+    s: &SimulationSpec,
+) -> Result<(), ScenarioError> {
+    if c.acceleration == AccelKind::Estimated {
+        if s.mode != ModeKind::Sampled {
+            return invalid(
+                file,
+                "controller.acceleration",
+                &"\"estimated\"",
+                "needs simulation.mode = \"sampled\" (the estimator runs at the control rate)",
+            );
+        }
+        if c.acceleration_cutoff_hz.is_nan() || c.acceleration_cutoff_hz <= 0.0 {
+            return invalid(
+                file,
+                "controller.acceleration_cutoff_hz",
+                &c.acceleration_cutoff_hz,
+                "must be > 0 (inf = no filtering)",
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Checks `[metrics]`: windows are `[start, end]` with `0 <= start < end`, thresholds > 0.
+fn validate_metrics(file: &str, m: &MetricsSpec) -> Result<(), ScenarioError> {
+    for (w, f) in [
+        (m.error_window, "metrics.error_window"),
+        (m.torque_window, "metrics.torque_window"),
+        (m.estimation_window, "metrics.estimation_window"),
+    ] {
+        if let Some([a, b]) = w {
+            if !(a.is_finite() && b.is_finite() && a >= 0.0 && a < b) {
+                return invalid(
+                    file,
+                    f,
+                    &format!("[{a}, {b}]"),
+                    "must be [start, end] with 0 <= start < end",
+                );
+            }
+        }
+    }
+    for (f, v) in [
+        ("metrics.error_threshold", m.error_threshold),
+        ("metrics.estimation_threshold", m.estimation_threshold),
+    ] {
+        if let Some(v) = v {
+            positive(file, f, v)?;
+        }
+    }
+    Ok(())
+}
+
+/// Checks the reference and the disturbance: scale and speed, a real reference kind,
+/// finite frequencies, and no field the signal's kind does not use.
+fn validate_signals(
+    file: &str,
+    reference: &SignalSpec,
+    disturbance: &DisturbanceSpec,
+) -> Result<(), ScenarioError> {
+    if !(disturbance.scale.is_finite()) {
+        return invalid(
+            file,
+            "disturbance.scale",
+            &disturbance.scale,
+            "must be finite",
+        );
+    }
+    positive(file, "disturbance.speed", disturbance.speed)?;
+    if reference.kind == SignalKind::None {
+        return invalid(
+            file,
+            "reference.kind",
+            &"\"none\"",
+            "a reference needs paper, harmonic or hold",
+        );
+    }
+    for (name, spec) in [
+        ("reference", reference),
+        ("disturbance", &disturbance.as_signal()),
+    ] {
+        validate_signal_fields(file, name, spec)?;
+    }
+    Ok(())
+}
+
+/// Checks signal `name`: a finite `omega`, and no field its kind does not use.
+fn validate_signal_fields(file: &str, name: &str, spec: &SignalSpec) -> Result<(), ScenarioError> {
+    if let Some(w) = spec.omega {
+        if !w.is_finite() {
+            return invalid(file, &format!("{name}.omega"), &w, "must be finite");
+        }
+    }
+    let extra = match spec.kind {
+        SignalKind::Model | SignalKind::Paper | SignalKind::None => [
+            ("offset", spec.offset.is_some()),
+            ("sin", spec.sin.is_some()),
+            ("cos", spec.cos.is_some()),
+            ("omega", spec.omega.is_some()),
+        ]
+        .into_iter()
+        .find(|(_, set)| *set),
+        SignalKind::Hold => [
+            ("sin", spec.sin.is_some()),
+            ("cos", spec.cos.is_some()),
+            ("omega", spec.omega.is_some()),
+        ]
+        .into_iter()
+        .find(|(_, set)| *set),
+        SignalKind::Harmonic => None,
+    };
+    if let Some((f, _)) = extra {
+        return invalid(
+            file,
+            &format!("{name}.{f}"),
+            &"(set)",
+            &format!("not used by {name}.kind = {:?}", kind_name(spec.kind)),
+        );
+    }
+    Ok(())
+}
+
+/// Checks `[initial]`: a start is given as `q` or `e` (and `qd` or `ed`), not both.
+fn validate_initial(file: &str, i: &InitialSpec) -> Result<(), ScenarioError> {
+    if i.q.is_some() && i.e.is_some() {
+        return invalid(
+            file,
+            "initial.e",
+            &i.e.as_ref().map(|v| v.to_string()).unwrap_or_default(),
+            "give either initial.q or initial.e, not both",
+        );
+    }
+    if i.qd.is_some() && i.ed.is_some() {
+        return invalid(
+            file,
+            "initial.ed",
+            &i.ed.as_ref().map(|v| v.to_string()).unwrap_or_default(),
+            "give either initial.qd or initial.ed, not both",
+        );
+    }
+    Ok(())
 }
 
 impl DisturbanceSpec {

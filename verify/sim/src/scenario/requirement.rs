@@ -105,76 +105,8 @@ impl Requirement {
                 "must be > 0",
             ));
         }
-        let torque_limit = match &req.torque_limit {
-            None => None,
-            Some(TorqueLimitSpec::Values(v)) => {
-                let t = v.to_array::<N>(file, "requirement.torque_limit")?;
-                if let Some((i, x)) = t.iter().enumerate().find(|(_, x)| **x <= 0.0) {
-                    return Err(ScenarioError::invalid(
-                        file,
-                        format!("requirement.torque_limit[{i}]"),
-                        x,
-                        "must be > 0",
-                    ));
-                }
-                Some(t.to_vec())
-            }
-            Some(TorqueLimitSpec::Urdf(_)) => {
-                let mut t = Vec::with_capacity(N);
-                for c in &G::COORDINATES {
-                    let Some(e) = c.effort else {
-                        return Err(ScenarioError::invalid(
-                            file,
-                            "requirement.torque_limit",
-                            "\"urdf\"",
-                            format!("coordinate {:?} has no <limit effort> in the URDF; give numbers instead", c.name),
-                        ));
-                    };
-                    t.push(e);
-                }
-                Some(t)
-            }
-        };
-        let set = &sc.initial_set;
-        let unit = |i: usize| match G::COORDINATES[i].kind {
-            CoordinateKind::Angle => 1.0,
-            CoordinateKind::Length => 0.1,
-        };
-        let e_box = per_coord::<N>(&set.e_box, file, "initial_set.e_box", |i| {
-            DEFAULT_E_BOX * unit(i)
-        })?;
-        let qd_box = per_coord::<N>(&set.qd_box, file, "initial_set.qd_box", |i| {
-            DEFAULT_QD_BOX * unit(i)
-        })?;
-        for (f, v) in [
-            ("initial_set.e_box", &e_box),
-            ("initial_set.qd_box", &qd_box),
-        ] {
-            if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| **x < 0.0) {
-                return Err(ScenarioError::invalid(
-                    file,
-                    format!("{f}[{i}]"),
-                    x,
-                    "must be >= 0",
-                ));
-            }
-        }
-        let q0 = r.value(0.0);
-        let use_limits = set.limits.unwrap_or(true);
-        let mut initial_error = Vec::with_capacity(N);
-        let mut source = Vec::with_capacity(N);
-        for i in 0..N {
-            match G::COORDINATES[i].limits.filter(|_| use_limits) {
-                Some((lo, hi)) => {
-                    initial_error.push([lo - q0[i], hi - q0[i]]);
-                    source.push("URDF limits".to_string());
-                }
-                None => {
-                    initial_error.push([-e_box[i], e_box[i]]);
-                    source.push("box".to_string());
-                }
-            }
-        }
+        let torque_limit = torque_limit::<G, N>(req.torque_limit.as_ref(), file)?;
+        let (initial_error, source, qd_box) = initial_set::<G, N>(sc, file, r)?;
         Ok(Self {
             budget: req.budget,
             accuracy: accuracy.to_vec(),
@@ -202,4 +134,91 @@ impl Requirement {
             )?,
         })
     }
+}
+
+/// The torque limit of `requirement.torque_limit`: numbers > 0, or the URDF's efforts.
+fn torque_limit<G: GeneratedModel<N>, const N: usize>(
+    spec: Option<&TorqueLimitSpec>,
+    file: &str,
+) -> Result<Option<Vec<f64>>, ScenarioError> {
+    Ok(match spec {
+        None => None,
+        Some(TorqueLimitSpec::Values(v)) => {
+            let t = v.to_array::<N>(file, "requirement.torque_limit")?;
+            if let Some((i, x)) = t.iter().enumerate().find(|(_, x)| **x <= 0.0) {
+                return Err(ScenarioError::invalid(
+                    file,
+                    format!("requirement.torque_limit[{i}]"),
+                    x,
+                    "must be > 0",
+                ));
+            }
+            Some(t.to_vec())
+        }
+        Some(TorqueLimitSpec::Urdf(_)) => {
+            let mut t = Vec::with_capacity(N);
+            for c in &G::COORDINATES {
+                let Some(e) = c.effort else {
+                    return Err(ScenarioError::invalid(
+                        file,
+                        "requirement.torque_limit",
+                        "\"urdf\"",
+                        format!("coordinate {:?} has no <limit effort> in the URDF; give numbers instead", c.name),
+                    ));
+                };
+                t.push(e);
+            }
+            Some(t)
+        }
+    })
+}
+
+/// The initial set of `[initial_set]`: per coordinate the initial-error interval and
+/// where it comes from (URDF limits about `r(0)`, or the box), and the velocity box.
+fn initial_set<G: GeneratedModel<N>, const N: usize>(
+    sc: &Scenario,
+    file: &str,
+    r: &Harmonic<N>,
+) -> Result<(Vec<[f64; 2]>, Vec<String>, [f64; N]), ScenarioError> {
+    let set = &sc.initial_set;
+    let unit = |i: usize| match G::COORDINATES[i].kind {
+        CoordinateKind::Angle => 1.0,
+        CoordinateKind::Length => 0.1,
+    };
+    let e_box = per_coord::<N>(&set.e_box, file, "initial_set.e_box", |i| {
+        DEFAULT_E_BOX * unit(i)
+    })?;
+    let qd_box = per_coord::<N>(&set.qd_box, file, "initial_set.qd_box", |i| {
+        DEFAULT_QD_BOX * unit(i)
+    })?;
+    for (f, v) in [
+        ("initial_set.e_box", &e_box),
+        ("initial_set.qd_box", &qd_box),
+    ] {
+        if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| **x < 0.0) {
+            return Err(ScenarioError::invalid(
+                file,
+                format!("{f}[{i}]"),
+                x,
+                "must be >= 0",
+            ));
+        }
+    }
+    let q0 = r.value(0.0);
+    let use_limits = set.limits.unwrap_or(true);
+    let mut initial_error = Vec::with_capacity(N);
+    let mut source = Vec::with_capacity(N);
+    for i in 0..N {
+        match G::COORDINATES[i].limits.filter(|_| use_limits) {
+            Some((lo, hi)) => {
+                initial_error.push([lo - q0[i], hi - q0[i]]);
+                source.push("URDF limits".to_string());
+            }
+            None => {
+                initial_error.push([-e_box[i], e_box[i]]);
+                source.push("box".to_string());
+            }
+        }
+    }
+    Ok((initial_error, source, qd_box))
 }

@@ -417,6 +417,15 @@ struct CoarseStride {
 }
 
 impl CoarseStride {
+    /// The stride of a fixed-step run on grid `dt`: `settled_dt / dt` fine steps per
+    /// coarse step (1 without coarse stepping).
+    fn for_grid(cfg: &SimConfig, dt: f64) -> Self {
+        Self::new(
+            cfg.settled_dt
+                .map_or(1, |h| ((h / dt).round() as usize).max(1)),
+        )
+    }
+
     /// Time inside the regions before coarse steps start, in units of `settled_dt`.
     const DWELL: usize = 10;
     /// The longest coarse stretch re-run at `dt` on trial, in coarse steps.
@@ -499,6 +508,24 @@ where
     R: Fn(f64) -> Reference<N>,
     D: Fn(f64) -> [f64; N],
 {
+    /// A checkpoint at fine-grid index `k` and state `y`, to roll coarse steps back to.
+    fn checkpoint(&self, k: usize, y: SimState<N, C::State>) -> Checkpoint<N, C::State> {
+        Checkpoint {
+            k,
+            y,
+            acc: self.acc.clone(),
+            records: self.records.len(),
+            next_record: self.next_record,
+        }
+    }
+
+    /// Rolls the bookkeeping back to checkpoint `c`; returns its grid index and state.
+    fn restore(&mut self, c: Checkpoint<N, C::State>) -> (usize, SimState<N, C::State>) {
+        (self.acc, self.next_record) = (c.acc, c.next_record);
+        self.records.truncate(c.records);
+        (c.k, c.y)
+    }
+
     fn new(cl: &'c ClosedLoop<'a, P, NM, C, R, D>, cfg: &'c SimConfig) -> Self {
         let cap = cfg
             .record_interval
@@ -800,10 +827,7 @@ where
         let mut steps = 0usize;
         let mut sig = Signals::new();
         let mut k = 0usize; // position on the fine grid t = k·dt
-        let mut stride = CoarseStride::new(
-            cfg.settled_dt
-                .map_or(1, |h| ((h / dt).round() as usize).max(1)),
-        );
+        let mut stride = CoarseStride::for_grid(cfg, dt);
         let mut checkpoint: Option<Checkpoint<N, C::State>> = None;
         loop {
             let t = k as f64 * dt;
@@ -817,8 +841,7 @@ where
             if !coarse_ok {
                 if let Some(c) = checkpoint.take() {
                     stride.rolled_back(c.k, k);
-                    (k, y, mon.acc, mon.next_record) = (c.k, c.y, c.acc, c.next_record);
-                    mon.records.truncate(c.records);
+                    (k, y) = mon.restore(c);
                     continue;
                 }
             }
@@ -827,13 +850,7 @@ where
             }
             let coarse = coarse_ok && stride.coarse();
             if coarse && checkpoint.is_none() {
-                checkpoint = Some(Checkpoint {
-                    k,
-                    y,
-                    acc: mon.acc.clone(),
-                    records: mon.records.len(),
-                    next_record: mon.next_record,
-                });
+                checkpoint = Some(mon.checkpoint(k, y));
             }
             // Coarse steps are whole multiples of dt, so the grid stays k·dt and stage 4
             // lands on the next grid time exactly (h = t_next − t). They go on to the first
@@ -971,20 +988,16 @@ where
         let ts = 1.0 / rate_hz;
         let samples = (cfg.duration * rate_hz).round().max(1.0) as usize;
         let source = ctrl.acceleration_source();
-        let mut estimator = match source {
-            Some(AccelerationSource::Estimated { cutoff_hz }) => Some(
-                AccelerationEstimator::<N>::new(cutoff_hz)
-                    .map_err(|e| SimError::Config(format!("acceleration estimator: {e}")))?,
-            ),
-            _ => None,
-        };
+        let mut estimator = acceleration_estimator::<N>(source)?;
         let mut y = initial_sim_state(ctrl, init, &(self.reference)(0.0));
-        let evals = Cell::new(0usize);
-        let mut stats = RunStats::default();
-        let mut dopri = Dopri5Stats::default();
-        let mut h_adapt = match cfg.integrator {
-            Integrator::Dopri5(o) => o.h_init.min(o.h_max),
-            Integrator::Rk4 { dt } => dt,
+        let mut hold = PlantHold {
+            evals: 0,
+            stats: RunStats::default(),
+            dopri: Dopri5Stats::default(),
+            h_adapt: match cfg.integrator {
+                Integrator::Dopri5(o) => o.h_init.min(o.h_max),
+                Integrator::Rk4 { dt } => dt,
+            },
         };
         for k in 0..=samples {
             let t = k as f64 * ts;
@@ -1018,72 +1031,141 @@ where
                     source,
                 })?;
             // Plant alone over [t, t + ts] with τ held.
-            let mut f = |t: f64, p: &SimState<N, NoState>| {
-                evals.set(evals.get() + 1);
-                let d = (self.disturbance)(t);
-                self.plant_acceleration(t, &p.q, &p.qd, &tau, &d)
-                    .map(|qdd| SimState {
-                        q: p.qd,
-                        qd: qdd,
-                        x: NoState,
-                    })
-            };
-            let mut p = SimState {
+            let p = SimState {
                 q: y.q,
                 qd: y.qd,
                 x: NoState,
             };
-            match cfg.integrator {
-                Integrator::Rk4 { dt } => {
-                    let n = (ts / dt).round() as usize;
-                    for j in 0..n {
-                        let tj = t + j as f64 * dt;
-                        let k1 = f(tj, &p)?;
-                        p = rk4_step(&mut f, tj, &p, &k1, dt)?;
-                        stats.steps += 1;
-                    }
-                }
+            let p = match cfg.integrator {
+                Integrator::Rk4 { dt } => self.hold_rk4(&mut hold, p, &tau, t, ts, dt)?,
                 Integrator::Dopri5(o) => {
-                    let t1 = (k + 1) as f64 * ts;
-                    let mut tt = t;
-                    let mut k1 = f(tt, &p)?;
-                    let mut err_prev = 1.0;
-                    while tt < t1 - 1e-12 * ts {
-                        let step = h_adapt.max(o.h_min).min(t1 - tt);
-                        let trial = dopri5_trial(&mut f, tt, &p, &k1, step, &o)?;
-                        if trial.err <= 1.0 || step <= o.h_min {
-                            if trial.err > 1.0 {
-                                dopri.forced += 1;
-                            }
-                            tt = if step >= t1 - tt { t1 } else { tt + step };
-                            p = trial.y;
-                            k1 = trial.k7;
-                            dopri.accepted += 1;
-                            // Keep the controller's step for the next interval unless the
-                            // interval end truncated it.
-                            if step == h_adapt.max(o.h_min) || trial.err > 0.5 {
-                                h_adapt = next_step(step, trial.err.max(1e-10), err_prev, true)
-                                    .min(o.h_max);
-                            }
-                            err_prev = trial.err.max(1e-4);
-                        } else {
-                            dopri.rejected += 1;
-                            h_adapt = next_step(step, trial.err, err_prev, false).max(o.h_min);
-                        }
-                    }
-                    stats.steps = dopri.accepted;
+                    self.hold_dopri5(&mut hold, p, &tau, t, (k + 1) as f64 * ts, ts, &o)?
                 }
-            }
+            };
             y.q = p.q;
             y.qd = p.qd;
             mon.check((k + 1) as f64 * ts, &y.q, &y.qd, Some(&y.x))?;
-            stats.control_samples += 1;
+            hold.stats.control_samples += 1;
         }
-        stats.rejected = dopri.rejected;
-        stats.forced = dopri.forced;
-        stats.rhs_evaluations = evals.get();
+        let mut stats = hold.stats;
+        stats.rejected = hold.dopri.rejected;
+        stats.forced = hold.dopri.forced;
+        stats.rhs_evaluations = hold.evals;
         Ok(mon.finish(stats, &y))
     }
+
+    /// The plant's state derivative with `tau` held (no controller state).
+    #[inline]
+    fn held_plant(
+        &self,
+        t: f64,
+        p: &SimState<N, NoState>,
+        tau: &[f64; N],
+    ) -> Result<SimState<N, NoState>, SimError> {
+        let d = (self.disturbance)(t);
+        self.plant_acceleration(t, &p.q, &p.qd, tau, &d)
+            .map(|qdd| SimState {
+                q: p.qd,
+                qd: qdd,
+                x: NoState,
+            })
+    }
+
+    /// The plant alone over `[t, t + ts]` with `tau` held, in fixed RK4 steps `dt`.
+    fn hold_rk4(
+        &self,
+        hold: &mut PlantHold,
+        mut p: SimState<N, NoState>,
+        tau: &[f64; N],
+        t: f64,
+        ts: f64,
+        dt: f64,
+    ) -> Result<SimState<N, NoState>, SimError> {
+        let mut f = |t: f64, p: &SimState<N, NoState>| {
+            hold.evals += 1;
+            self.held_plant(t, p, tau)
+        };
+        let n = (ts / dt).round() as usize;
+        for j in 0..n {
+            let tj = t + j as f64 * dt;
+            let k1 = f(tj, &p)?;
+            p = rk4_step(&mut f, tj, &p, &k1, dt)?;
+            hold.stats.steps += 1;
+        }
+        Ok(p)
+    }
+
+    /// The plant alone over `[t, t1]` with `tau` held, by adaptive Dormand–Prince steps
+    /// whose size carries over between sample intervals (`hold.h_adapt`).
+    #[allow(clippy::too_many_arguments)]
+    fn hold_dopri5(
+        &self,
+        hold: &mut PlantHold,
+        mut p: SimState<N, NoState>,
+        tau: &[f64; N],
+        t: f64,
+        t1: f64,
+        ts: f64,
+        o: &Dopri5Options,
+    ) -> Result<SimState<N, NoState>, SimError> {
+        let mut f = |t: f64, p: &SimState<N, NoState>| {
+            hold.evals += 1;
+            self.held_plant(t, p, tau)
+        };
+        let mut tt = t;
+        let mut k1 = f(tt, &p)?;
+        let mut err_prev = 1.0;
+        while tt < t1 - 1e-12 * ts {
+            let step = hold.h_adapt.max(o.h_min).min(t1 - tt);
+            let trial = dopri5_trial(&mut f, tt, &p, &k1, step, o)?;
+            if trial.err <= 1.0 || step <= o.h_min {
+                if trial.err > 1.0 {
+                    hold.dopri.forced += 1;
+                }
+                tt = if step >= t1 - tt { t1 } else { tt + step };
+                p = trial.y;
+                k1 = trial.k7;
+                hold.dopri.accepted += 1;
+                // Keep the controller's step for the next interval unless the
+                // interval end truncated it.
+                if step == hold.h_adapt.max(o.h_min) || trial.err > 0.5 {
+                    hold.h_adapt =
+                        next_step(step, trial.err.max(1e-10), err_prev, true).min(o.h_max);
+                }
+                err_prev = trial.err.max(1e-4);
+            } else {
+                hold.dopri.rejected += 1;
+                hold.h_adapt = next_step(step, trial.err, err_prev, false).max(o.h_min);
+            }
+        }
+        hold.stats.steps = hold.dopri.accepted;
+        Ok(p)
+    }
+}
+
+/// Counters and carried step size of a sampled run's plant integration.
+struct PlantHold {
+    /// Right-hand-side evaluations.
+    evals: usize,
+    /// The run's counters (steps, control samples).
+    stats: RunStats,
+    /// Adaptive-step counters.
+    dopri: Dopri5Stats,
+    /// The adaptive step carried to the next sample interval.
+    h_adapt: f64,
+}
+
+/// The acceleration estimator a controller asks for, if any.
+fn acceleration_estimator<const N: usize>(
+    source: Option<AccelerationSource>,
+) -> Result<Option<AccelerationEstimator<N>>, SimError> {
+    Ok(match source {
+        Some(AccelerationSource::Estimated { cutoff_hz }) => Some(
+            AccelerationEstimator::<N>::new(cutoff_hz)
+                .map_err(|e| SimError::Config(format!("acceleration estimator: {e}")))?,
+        ),
+        _ => None,
+    })
 }
 
 fn initial_sim_state<const N: usize, C: Controller<N>>(
