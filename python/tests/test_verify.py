@@ -195,8 +195,6 @@ def test_certify_equals_the_cli_json(cli, tmp_path, gains, flags, kwargs):
 def test_certify_with_a_gains_dict_certifies_its_text(cli, tmp_path):
     """A dict goes in as TOML text, read once: no file is written; the certificate names it
     `gains (dict)` and hashes that text."""
-
-
     with open(SYNTH, "rb") as f:
         gains = tomllib.load(f)
     want = fxt.certify(MODEL, SYNTH, samples=2)

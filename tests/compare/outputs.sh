@@ -12,11 +12,17 @@
 set -euo pipefail
 root="$(cd "$1" && pwd)"
 out="$(mkdir -p "$2" && cd "$2" && pwd)"
-models="$out/.models"
+models="${COMPARE_MODELS_DIR:-$out/.models}"
 mkdir -p "$models"
-cp "$root"/model/*.toml "$root"/model/*.urdf "$models"/
-cp "$root/tests/models/spart/kuka_iiwa.urdf" "$models/"
-printf 'urdf = "kuka_iiwa.urdf"\nbase = "fixed"\ngravity = [0.0, 0.0, -9.81]\n' > "$models/iiwa_gravity.toml"
+# Files are replaced only when their contents differ, so that an unchanged model folder
+# does not make cargo regenerate (and recompile) the models.
+put() { cmp -s "$1" "$2" || cp "$1" "$2"; }
+for f in "$root"/model/*.toml "$root"/model/*.urdf "$root/tests/models/spart/kuka_iiwa.urdf"; do
+  put "$f" "$models/$(basename "$f")"
+done
+printf 'urdf = "kuka_iiwa.urdf"\nbase = "fixed"\ngravity = [0.0, 0.0, -9.81]\n' > "$out/.iiwa.toml"
+put "$out/.iiwa.toml" "$models/iiwa_gravity.toml"
+rm -f "$out/.iiwa.toml"
 
 export FXT_MODEL_DIR="$models"
 export CARGO_TARGET_DIR="${COMPARE_TARGET_DIR:-$root/target/compare}"
@@ -33,7 +39,9 @@ run() {
   (cd "$root" && "$verify" "$@" 2> "$out/$name.stderr") > "$out/$name.raw" || status=$?
   echo "$status" > "$out/$name.status"
   normalise < "$out/$name.raw" > "$out/$name.json" || cp "$out/$name.raw" "$out/$name.json"
-  rm -f "$out/$name.raw" "$out/$name.stderr"
+  # Error messages are compared too (progress bars are not drawn: stderr is no terminal).
+  sed -i "s#$root#<ROOT>#g" "$out/$name.stderr"
+  rm -f "$out/$name.raw"
 }
 tmp="$out/.files"
 mkdir -p "$tmp"

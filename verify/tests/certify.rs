@@ -427,7 +427,7 @@ fn cli_epsilon_chooses_the_sample_count_and_json_stays_clean() {
         (&["--epsilon", "-0.1"][..], "--epsilon -0.1"),
         (
             &["--samples", "8", "--epsilon", "0.1"][..],
-            "cannot be used with",
+            "--samples and --epsilon: give one",
         ),
     ] {
         let run = verify(args);

@@ -347,7 +347,7 @@ fn cli_negative_flag_values_get_range_errors() {
             &["--set", "uncertainty.nominal_factor_range=[-1.0, 1.0]"][..],
             "uncertainty.nominal_factor_range = [-1, 1]: must be [lo, hi] with 0 < lo <= hi",
         ),
-        (&["--gamma0", "-0.5"][..], "--gamma0 -0.5: 0 < gamma0 < 1"),
+        (&["--gamma0", "-0.5"][..], "gamma0 = -0.5: 0 < gamma0 < 1"),
     ] {
         let mut all = vec!["check", "--gains", p];
         all.extend_from_slice(args);

@@ -130,90 +130,157 @@ where
         root
     };
     let panels = root.split_evenly((ts.n, 1));
-    let k0 = ts.t.iter().position(|&t| t >= fig.t_from).unwrap_or(0);
-    let t = &ts.t[k0..];
-    let (t0, t1) = (
-        t.first().copied().unwrap_or(0.0),
-        t.last().copied().unwrap_or(1.0),
-    );
-    let t1 = if t1 > t0 { t1 } else { t0 + 1.0 };
-    // Decimate to at most ~4000 points per line (the recording is typically 30 000 rows).
-    let stride = (t.len() / 4000).max(1);
+    let axis = TimeAxis::of(ts, fig);
     for (i, panel) in panels.iter().enumerate() {
-        let cols: Vec<(Vec<f64>, &str)> = fig
-            .lines
-            .iter()
-            .filter_map(|(sig, legend)| ts.column(sig, i).map(|c| (c[k0..].to_vec(), *legend)))
-            .collect();
-        let (y0, y1) = range(cols.iter().flat_map(|(c, _)| c.iter().copied()));
-        let coord = ts
-            .coordinates
-            .get(i)
-            .cloned()
-            .unwrap_or_else(|| format!("{}", i + 1));
-        let mut builder = ChartBuilder::on(panel);
-        builder.margin(8);
-        if text {
-            builder.x_label_area_size(32).y_label_area_size(78).caption(
-                format!("{} {} ({coord})", fig.y_label, i + 1),
-                ("sans-serif", 15),
-            );
-        }
-        let mut chart = builder
-            .build_cartesian_2d(t0..t1, y0..y1)
-            .map_err(|e| e.to_string())?;
-        let mut mesh = chart.configure_mesh();
-        let scale = y0.abs().max(y1.abs());
-        let fmt_y = move |v: &f64| {
-            if v.abs() < 1e-9 * scale {
-                "0".to_string()
-            } else if (1e-2..1e4).contains(&scale) {
-                format!("{v:.3}")
-            } else {
-                format!("{v:.2e}")
-            }
-        };
-        if text {
-            mesh.x_desc("t (s)")
-                .y_label_formatter(&fmt_y)
-                .x_labels(8)
-                .y_labels(6);
-        } else {
-            mesh.x_labels(0).y_labels(0);
-        }
-        mesh.draw().map_err(|e| e.to_string())?;
-        for (j, (c, legend)) in cols.iter().enumerate() {
-            let color = COLORS[j % COLORS.len()];
-            let pts = t
-                .iter()
-                .zip(c.iter())
-                .step_by(stride)
-                .filter(|(_, v)| v.is_finite())
-                .map(|(a, b)| (*a, *b));
-            let series = chart
-                .draw_series(LineSeries::new(
-                    pts,
-                    color.stroke_width(if j == 0 { 2 } else { 1 }),
-                ))
-                .map_err(|e| e.to_string())?;
-            if text && cols.len() > 1 {
-                series.label(*legend).legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
-                });
-            }
-        }
-        if text && cols.len() > 1 {
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .position(SeriesLabelPosition::UpperRight)
-                .label_font(("sans-serif", 13))
-                .draw()
-                .map_err(|e| e.to_string())?;
-        }
+        draw_panel(panel, ts, fig, text, &axis, i)?;
     }
     root.present().map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+/// The shared time axis of a figure's panels.
+struct TimeAxis<'a> {
+    /// First recorded row at or after the figure's start time.
+    k0: usize,
+    /// The times drawn (from row `k0`).
+    t: &'a [f64],
+    /// Axis start (s).
+    t0: f64,
+    /// Axis end (s), after `t0`.
+    t1: f64,
+    /// Rows per drawn point.
+    stride: usize,
+}
+
+impl<'a> TimeAxis<'a> {
+    /// The axis of figure `fig` over recording `ts`.
+    fn of(ts: &'a TimeSeries, fig: &Figure<'_>) -> Self {
+        let k0 = ts.t.iter().position(|&t| t >= fig.t_from).unwrap_or(0);
+        let t = &ts.t[k0..];
+        let (t0, t1) = (
+            t.first().copied().unwrap_or(0.0),
+            t.last().copied().unwrap_or(1.0),
+        );
+        let t1 = if t1 > t0 { t1 } else { t0 + 1.0 };
+        // Decimate to at most ~4000 points per line (the recording is typically 30 000 rows).
+        let stride = (t.len() / 4000).max(1);
+        Self {
+            k0,
+            t,
+            t0,
+            t1,
+            stride,
+        }
+    }
+}
+
+/// Coordinate `i`'s column of each of figure `fig`'s signals from row `k0`, with its
+/// legend.
+fn panel_columns(
+    ts: &TimeSeries,
+    fig: &Figure<'_>,
+    i: usize,
+    k0: usize,
+) -> Vec<(Vec<f64>, &'static str)> {
+    fig.lines
+        .iter()
+        .filter_map(|(sig, legend)| ts.column(sig, i).map(|c| (c[k0..].to_vec(), *legend)))
+        .collect()
+}
+
+/// The y tick labels of a panel spanning `[y0, y1]`: `0` near zero, fixed notation for
+/// moderate scales, scientific otherwise.
+fn y_tick_label(y0: f64, y1: f64) -> impl Fn(&f64) -> String {
+    let scale = y0.abs().max(y1.abs());
+    move |v: &f64| {
+        if v.abs() < 1e-9 * scale {
+            "0".to_string()
+        } else if (1e-2..1e4).contains(&scale) {
+            format!("{v:.3}")
+        } else {
+            format!("{v:.2e}")
+        }
+    }
+}
+
+/// Draws coordinate `i`'s panel of figure `fig`: its lines, axes and legend.
+fn draw_panel<DB: DrawingBackend>(
+    panel: &DrawingArea<DB, Shift>,
+    ts: &TimeSeries,
+    fig: &Figure<'_>,
+    text: bool,
+    axis: &TimeAxis<'_>,
+    i: usize,
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let TimeAxis {
+        k0,
+        t,
+        t0,
+        t1,
+        stride,
+    } = *axis;
+    let cols = panel_columns(ts, fig, i, k0);
+    let (y0, y1) = range(cols.iter().flat_map(|(c, _)| c.iter().copied()));
+    let coord = ts
+        .coordinates
+        .get(i)
+        .cloned()
+        .unwrap_or_else(|| format!("{}", i + 1));
+    let mut builder = ChartBuilder::on(panel);
+    builder.margin(8);
+    if text {
+        builder.x_label_area_size(32).y_label_area_size(78).caption(
+            format!("{} {} ({coord})", fig.y_label, i + 1),
+            ("sans-serif", 15),
+        );
+    }
+    let mut chart = builder
+        .build_cartesian_2d(t0..t1, y0..y1)
+        .map_err(|e| e.to_string())?;
+    let mut mesh = chart.configure_mesh();
+    let fmt_y = y_tick_label(y0, y1);
+    if text {
+        mesh.x_desc("t (s)")
+            .y_label_formatter(&fmt_y)
+            .x_labels(8)
+            .y_labels(6);
+    } else {
+        mesh.x_labels(0).y_labels(0);
+    }
+    mesh.draw().map_err(|e| e.to_string())?;
+    for (j, (c, legend)) in cols.iter().enumerate() {
+        let color = COLORS[j % COLORS.len()];
+        let pts = t
+            .iter()
+            .zip(c.iter())
+            .step_by(stride)
+            .filter(|(_, v)| v.is_finite())
+            .map(|(a, b)| (*a, *b));
+        let series = chart
+            .draw_series(LineSeries::new(
+                pts,
+                color.stroke_width(if j == 0 { 2 } else { 1 }),
+            ))
+            .map_err(|e| e.to_string())?;
+        if text && cols.len() > 1 {
+            series.label(*legend).legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
+            });
+        }
+    }
+    if text && cols.len() > 1 {
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperRight)
+            .label_font(("sans-serif", 13))
+            .draw()
+            .map_err(|e| e.to_string())?;
+    }
     Ok(())
 }
 
@@ -226,6 +293,40 @@ pub fn figures(
     title: &str,
 ) -> Result<Vec<PathBuf>, PlotError> {
     let text = ensure_font().is_some();
+    let figs = figure_list(ts, title);
+    let mut out = Vec::new();
+    let size = (1000, 300 * ts.n.max(1) as u32 + 40);
+    for fig in &figs {
+        let png = dir.join(format!("{name}_{}.png", fig.stem));
+        let svg = dir.join(format!("{name}_{}.svg", fig.stem));
+        let err = |p: &Path, m: String| PlotError {
+            file: p.display().to_string(),
+            message: m,
+        };
+        draw(
+            BitMapBackend::new(&png, size).into_drawing_area(),
+            ts,
+            fig,
+            text,
+        )
+        .map_err(|m| err(&png, m))?;
+        out.push(png);
+        draw(
+            SVGBackend::new(&svg, size).into_drawing_area(),
+            ts,
+            fig,
+            text,
+        )
+        .map_err(|m| err(&svg, m))?;
+        out.push(svg);
+    }
+    Ok(out)
+}
+
+/// The figures that apply to recording `ts`: tracking, errors and torques always, the
+/// steady-state views on runs over 10 s, estimation errors and adaptive gains when
+/// recorded.
+fn figure_list(ts: &TimeSeries, title: &str) -> Vec<Figure<'static>> {
     let t_end = ts.t.last().copied().unwrap_or(0.0);
     let mut figs = vec![
         Figure {
@@ -289,31 +390,5 @@ pub fn figures(
             t_from: 0.0,
         });
     }
-    let mut out = Vec::new();
-    let size = (1000, 300 * ts.n.max(1) as u32 + 40);
-    for fig in &figs {
-        let png = dir.join(format!("{name}_{}.png", fig.stem));
-        let svg = dir.join(format!("{name}_{}.svg", fig.stem));
-        let err = |p: &Path, m: String| PlotError {
-            file: p.display().to_string(),
-            message: m,
-        };
-        draw(
-            BitMapBackend::new(&png, size).into_drawing_area(),
-            ts,
-            fig,
-            text,
-        )
-        .map_err(|m| err(&png, m))?;
-        out.push(png);
-        draw(
-            SVGBackend::new(&svg, size).into_drawing_area(),
-            ts,
-            fig,
-            text,
-        )
-        .map_err(|m| err(&svg, m))?;
-        out.push(svg);
-    }
-    Ok(out)
+    figs
 }

@@ -470,40 +470,7 @@ impl Reproduction {
     pub fn to_json(&self) -> Value {
         let mut cases: BTreeMap<u8, Vec<Value>> = BTreeMap::new();
         for row in &self.rows {
-            let figs = row_figures(row, &self.runs);
-            let mut o = serde_json::Map::new();
-            let mut p = serde_json::Map::new();
-            let mut q = serde_json::Map::new();
-            for (k, _) in METRICS {
-                o.insert(
-                    k.to_string(),
-                    figs[k].as_deref().map(arr).unwrap_or(Value::Null),
-                );
-                p.insert(
-                    k.to_string(),
-                    row.paper.get(k).map(|v| arr(&v)).unwrap_or(Value::Null),
-                );
-                q.insert(
-                    k.to_string(),
-                    ratio(&figs[k], row.paper.get(k))
-                        .map(|v| arr(&v))
-                        .unwrap_or(Value::Null),
-                );
-            }
-            let (controller, runs) = match row.source {
-                Source::Run(id) => (json!(self.runs[id].controller), json!([id])),
-                Source::MaxTorqueOver(ids) => (json!(self.runs[ids[0]].controller), json!(ids)),
-            };
-            cases.entry(row.case).or_default().push(json!({
-                "id": row.id,
-                "label": row.label,
-                "controller": controller,
-                "runs": runs,
-                "note": row.note,
-                "ours": o,
-                "paper": p,
-                "ratio": q,
-            }));
+            cases.entry(row.case).or_default().push(self.row_json(row));
         }
         let acceptance: Vec<Value> = self
             .acceptance()
@@ -511,8 +478,66 @@ impl Reproduction {
             .map(|(row, metric, r, pass)| json!({"row": row, "metric": metric, "ratio": r, "pass": pass}))
             .collect();
         let all_pass = acceptance.iter().all(|a| a["pass"] == json!(true));
-        let runs: BTreeMap<&str, Value> = self
-            .runs
+        let (slope, e_star) = table2_e_star();
+        json!({
+            "settings": self.settings_json(),
+            "cases": cases.into_iter().map(|(c, rows)| json!({"case": c, "rows": rows})).collect::<Vec<_>>(),
+            "acceptance": {
+                "criterion": "Case 1 and Case 3 mean tracking errors and Case 1 mean estimation errors within +-25 % of the paper (Table 2 gains)",
+                "checks": acceptance,
+                "pass": all_pass,
+            },
+            "finding_b1": {
+                "big_b1": 0.3,
+                "bound": 2.0 * (1.3 - 1.0) / std::f64::consts::PI,
+                "origin_slope": slope,
+                "e_star": e_star,
+            },
+            "runs": self.runs_json(),
+        })
+    }
+
+    /// One row of the JSON document: ours, the paper's and their ratio per metric.
+    fn row_json(&self, row: &Row) -> Value {
+        let figs = row_figures(row, &self.runs);
+        let mut o = serde_json::Map::new();
+        let mut p = serde_json::Map::new();
+        let mut q = serde_json::Map::new();
+        for (k, _) in METRICS {
+            o.insert(
+                k.to_string(),
+                figs[k].as_deref().map(arr).unwrap_or(Value::Null),
+            );
+            p.insert(
+                k.to_string(),
+                row.paper.get(k).map(|v| arr(&v)).unwrap_or(Value::Null),
+            );
+            q.insert(
+                k.to_string(),
+                ratio(&figs[k], row.paper.get(k))
+                    .map(|v| arr(&v))
+                    .unwrap_or(Value::Null),
+            );
+        }
+        let (controller, runs) = match row.source {
+            Source::Run(id) => (json!(self.runs[id].controller), json!([id])),
+            Source::MaxTorqueOver(ids) => (json!(self.runs[ids[0]].controller), json!(ids)),
+        };
+        json!({
+            "id": row.id,
+            "label": row.label,
+            "controller": controller,
+            "runs": runs,
+            "note": row.note,
+            "ours": o,
+            "paper": p,
+            "ratio": q,
+        })
+    }
+
+    /// The runs of the JSON document: controller, convergence and counters per run.
+    fn runs_json(&self) -> BTreeMap<&str, Value> {
+        self.runs
             .iter()
             .map(|(id, r)| {
                 (
@@ -525,11 +550,13 @@ impl Reproduction {
                     }),
                 )
             })
-            .collect();
-        let (slope, e_star) = table2_e_star();
+            .collect()
+    }
+
+    /// The settings of the JSON document: integrator, model and metric definitions.
+    fn settings_json(&self) -> Value {
         let any = self.runs.values().next();
         json!({
-            "settings": {
                 "integrator": "rk4 (unless overridden)",
                 "model": "paper_robot",
                 "coordinates": any.map(|r| r.coordinates.clone()).unwrap_or_default(),
@@ -545,20 +572,6 @@ impl Reproduction {
                     ),
                     "mean_abs_estimation_error": "time average of |T_i - T_hat_i| over 10-30 s; T = qdd - H0^-1(tau - C0 qd) exactly (7)",
                 },
-            },
-            "cases": cases.into_iter().map(|(c, rows)| json!({"case": c, "rows": rows})).collect::<Vec<_>>(),
-            "acceptance": {
-                "criterion": "Case 1 and Case 3 mean tracking errors and Case 1 mean estimation errors within +-25 % of the paper (Table 2 gains)",
-                "checks": acceptance,
-                "pass": all_pass,
-            },
-            "finding_b1": {
-                "big_b1": 0.3,
-                "bound": 2.0 * (1.3 - 1.0) / std::f64::consts::PI,
-                "origin_slope": slope,
-                "e_star": e_star,
-            },
-            "runs": runs,
         })
     }
 
@@ -572,84 +585,17 @@ impl Reproduction {
             "Case 3 (Section 5.3): without FASMDOB",
             "Case 4 (Section 5.4): FTC (46), FXTNTSMC, FXTDOB",
         ];
-        let f = |v: f64| format!("{v:>10.3e}");
         let mut last_case = 0;
         for row in &self.rows {
             if row.case != last_case {
                 s.push_str(&format!("\n{}\n", titles[row.case as usize]));
                 last_case = row.case;
             }
-            let figs = row_figures(row, &self.runs);
-            let ctrl = match row.source {
-                Source::Run(id) => self.runs[id].controller.clone(),
-                Source::MaxTorqueOver(_) => "FASMDOB-NFTSMC".into(),
-            };
-            s.push_str(&format!("  [{}] {} ({ctrl})\n", row.id, row.label));
-            if !row.note.is_empty() {
-                s.push_str(&format!("      note: {}\n", row.note));
-            }
-            s.push_str(&format!(
-                "      {:<38} {:^32}   {:^32}   {}\n",
-                "metric (coordinates 1, 2, 3)", "ours", "paper", "ours/paper"
-            ));
-            for (k, unit) in METRICS {
-                let o = &figs[k];
-                let p = row.paper.get(k);
-                if o.is_none() && p.is_none() {
-                    continue;
-                }
-                if *k == "peak_torque" && p.is_none() {
-                    continue;
-                }
-                let cells = |v: Option<Vec<f64>>| match v {
-                    Some(v) => v.iter().map(|x| f(*x)).collect::<Vec<_>>().join(" "),
-                    None => format!("{:^32}", "—"),
-                };
-                let r = ratio(o, p)
-                    .map(|r| {
-                        r.iter()
-                            .map(|x| format!("{x:5.2}"))
-                            .collect::<Vec<_>>()
-                            .join(" ")
-                    })
-                    .unwrap_or_default();
-                s.push_str(&format!(
-                    "      {:<38} {}   {}   {}\n",
-                    format!("{k} ({unit})"),
-                    cells(o.clone()),
-                    cells(p.map(|v| v.to_vec())),
-                    r
-                ));
-            }
+            self.write_row_text(&mut s, row);
         }
-        let acc = self.acceptance();
-        if !acc.is_empty() {
-            s.push_str("\nAcceptance (Table 2 gains, within +-25 % of the paper):\n");
-            for (row, metric, r, pass) in &acc {
-                let rr: Vec<String> = r.iter().map(|x| format!("{x:.3}")).collect();
-                s.push_str(&format!(
-                    "  {:<6} {row}.{metric}: ours/paper = [{}]\n",
-                    if *pass { "PASS" } else { "FAIL" },
-                    rr.join(", ")
-                ));
-            }
-        }
+        self.write_acceptance_text(&mut s);
         if self.rows.iter().any(|r| r.case == 1) {
-            let (slope, e_star) = table2_e_star();
-            s.push_str(&format!(
-                "\nFinding (B1): Table 2's B1 = 0.3 exceeds the paper's bound 2(g2-1)/pi = {:.4}; the \
-                 sliding motion's slope at e = 0 is K1 + K3 H1 = [{:.3}, {:.3}, {:.3}] < 0 (repelling),\n\
-                 its stable equilibria are +-e* = [{}] rad. With B1 = 0.1 (row b1_in_bound) e -> 0.\n",
-                2.0 * 0.3 / std::f64::consts::PI,
-                slope[0],
-                slope[1],
-                slope[2],
-                e_star
-                    .iter()
-                    .map(|e| e.map(|v| format!("{v:.4e}")).unwrap_or_else(|| "none".into()))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ));
+            write_finding_b1_text(&mut s);
         }
         let wall: f64 = self
             .runs
@@ -663,4 +609,89 @@ impl Reproduction {
         ));
         s
     }
+
+    /// One row of the text table: its label, note, and ours/paper/ratio per metric.
+    fn write_row_text(&self, s: &mut String, row: &Row) {
+        let f = |v: f64| format!("{v:>10.3e}");
+        let figs = row_figures(row, &self.runs);
+        let ctrl = match row.source {
+            Source::Run(id) => self.runs[id].controller.clone(),
+            Source::MaxTorqueOver(_) => "FASMDOB-NFTSMC".into(),
+        };
+        s.push_str(&format!("  [{}] {} ({ctrl})\n", row.id, row.label));
+        if !row.note.is_empty() {
+            s.push_str(&format!("      note: {}\n", row.note));
+        }
+        s.push_str(&format!(
+            "      {:<38} {:^32}   {:^32}   {}\n",
+            "metric (coordinates 1, 2, 3)", "ours", "paper", "ours/paper"
+        ));
+        for (k, unit) in METRICS {
+            let o = &figs[k];
+            let p = row.paper.get(k);
+            if o.is_none() && p.is_none() {
+                continue;
+            }
+            if *k == "peak_torque" && p.is_none() {
+                continue;
+            }
+            let cells = |v: Option<Vec<f64>>| match v {
+                Some(v) => v.iter().map(|x| f(*x)).collect::<Vec<_>>().join(" "),
+                None => format!("{:^32}", "—"),
+            };
+            let r = ratio(o, p)
+                .map(|r| {
+                    r.iter()
+                        .map(|x| format!("{x:5.2}"))
+                        .collect::<Vec<_>>()
+                        .join(" ")
+                })
+                .unwrap_or_default();
+            s.push_str(&format!(
+                "      {:<38} {}   {}   {}\n",
+                format!("{k} ({unit})"),
+                cells(o.clone()),
+                cells(p.map(|v| v.to_vec())),
+                r
+            ));
+        }
+    }
+
+    /// The acceptance checks, if any row has one.
+    fn write_acceptance_text(&self, s: &mut String) {
+        let acc = self.acceptance();
+        if !acc.is_empty() {
+            s.push_str("\nAcceptance (Table 2 gains, within +-25 % of the paper):\n");
+            for (row, metric, r, pass) in &acc {
+                let rr: Vec<String> = r.iter().map(|x| format!("{x:.3}")).collect();
+                s.push_str(&format!(
+                    "  {:<6} {row}.{metric}: ours/paper = [{}]\n",
+                    if *pass { "PASS" } else { "FAIL" },
+                    rr.join(", ")
+                ));
+            }
+        }
+    }
+}
+
+/// The B₁ finding: Table 2's `B₁` exceeds the paper's bound, and the sliding motion's
+/// equilibria `±e*`.
+fn write_finding_b1_text(s: &mut String) {
+    let (slope, e_star) = table2_e_star();
+    s.push_str(&format!(
+        "\nFinding (B1): Table 2's B1 = 0.3 exceeds the paper's bound 2(g2-1)/pi = {:.4}; the \
+         sliding motion's slope at e = 0 is K1 + K3 H1 = [{:.3}, {:.3}, {:.3}] < 0 (repelling),\n\
+         its stable equilibria are +-e* = [{}] rad. With B1 = 0.1 (row b1_in_bound) e -> 0.\n",
+        2.0 * 0.3 / std::f64::consts::PI,
+        slope[0],
+        slope[1],
+        slope[2],
+        e_star
+            .iter()
+            .map(|e| e
+                .map(|v| format!("{v:.4e}"))
+                .unwrap_or_else(|| "none".into()))
+            .collect::<Vec<_>>()
+            .join(", ")
+    ));
 }

@@ -102,7 +102,7 @@ impl ProofConstants {
 /// (the interpolation of `T` on a grid of spacing `Δ`, whose slopes are `T`'s difference
 /// quotients over `Δ`) and `|T_J| ≤ δ` (the largest oscillation of `T` inside one grid
 /// cell). The observer's comparison then holds for `|T̂ − T_L| − δ`, so its region grows
-/// by `2δ` (see [`Regions::observer_sigma`]) and its time bound is unchanged.
+/// by `2δ` (see `fxt_proof::bounds::Regions::observer_sigma`) and its time bound is unchanged.
 pub const PREMISE_TIME_SCALE: f64 = 0.01;
 
 /// Bounds on the lumped disturbance (Assumptions 1–2), per coordinate, on the premise

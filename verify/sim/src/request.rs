@@ -181,7 +181,7 @@ impl ScenarioPatch {
 }
 
 /// Where a command's scenario comes from, the model it is about, and the changes to it.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct ScenarioRequest {
     /// A scenario file or text; `None`: the default scenario of the model.
     pub source: Option<Source>,
@@ -194,18 +194,6 @@ pub struct ScenarioRequest {
     pub defaults_label: Option<String>,
     /// The default scenario's name (default `M_default`).
     pub defaults_name: Option<String>,
-}
-
-impl Default for ScenarioRequest {
-    fn default() -> Self {
-        Self {
-            source: None,
-            model: None,
-            patch: ScenarioPatch::default(),
-            defaults_label: None,
-            defaults_name: None,
-        }
-    }
 }
 
 /// A scenario resolved from a [`ScenarioRequest`]: the scenario, its label, its model.
@@ -252,8 +240,8 @@ impl ScenarioRequest {
     /// Reads, patches and validates the scenario and resolves its model.
     pub fn resolve(&self) -> Result<ResolvedScenario, RequestError> {
         let (scenario, label) = match &self.source {
-            Some(src) => self.from_source(src)?,
-            None => self.from_defaults()?,
+            Some(src) => self.read_source(src)?,
+            None => self.defaults()?,
         };
         let model = ModelHandle::resolve(&scenario.model)?;
         Ok(ResolvedScenario {
@@ -263,7 +251,7 @@ impl ScenarioRequest {
         })
     }
 
-    fn from_source(&self, src: &Source) -> Result<(Scenario, String), RequestError> {
+    fn read_source(&self, src: &Source) -> Result<(Scenario, String), RequestError> {
         let label = src.label();
         let text = src
             .read()
@@ -292,7 +280,7 @@ impl ScenarioRequest {
         Ok((sc, label))
     }
 
-    fn from_defaults(&self) -> Result<(Scenario, String), RequestError> {
+    fn defaults(&self) -> Result<(Scenario, String), RequestError> {
         let model = self.model.as_deref().unwrap_or(DEFAULT_MODEL);
         let label = self
             .defaults_label

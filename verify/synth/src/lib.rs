@@ -148,6 +148,24 @@ pub struct Round {
     pub certificate_failures: Vec<String>,
 }
 
+impl Round {
+    /// A round on `premise` (from `source`) with `constants`, before any certificate.
+    fn new(
+        premise: &DisturbanceBounds,
+        source: &str,
+        constants: ProofConstants,
+        effort: Option<f64>,
+    ) -> Self {
+        Self {
+            premise: premise.clone(),
+            source: source.to_string(),
+            constants,
+            effort,
+            certificate_failures: vec![],
+        }
+    }
+}
+
 /// The outcome.
 #[derive(Clone, Debug, Serialize)]
 pub struct Synthesis<const N: usize> {
@@ -449,23 +467,11 @@ pub fn synthesize<G: GeneratedModel<N>, const N: usize>(
     let mut peaks: Option<Vec<f64>> = None;
     for _ in 0..o.rounds.max(1) {
         let Some((k, r)) = solve_with_constants(&t, &premise, x, o) else {
-            rounds.push(Round {
-                premise: premise.clone(),
-                source: source.clone(),
-                constants: o.constants,
-                effort: None,
-                certificate_failures: vec![],
-            });
+            rounds.push(Round::new(&premise, &source, o.constants, None));
             break;
         };
         let g = assemble(&t, &r);
-        let mut round = Round {
-            premise: premise.clone(),
-            source: source.clone(),
-            constants: k,
-            effort: Some(effort(&r)),
-            certificate_failures: vec![],
-        };
+        let mut round = Round::new(&premise, &source, k, Some(effort(&r)));
         // The premise of the new gains, a priori: if it grew by more than
         // ESTIMATE_TOLERANCE, synthesise again (at most ESTIMATE_ROUNDS times); smaller
         // changes are left to the certificate, which measures the premise itself.
@@ -489,15 +495,8 @@ pub fn synthesize<G: GeneratedModel<N>, const N: usize>(
         let cert = certify_candidate::<G, N>(x, o, work, text, observer)?;
         if cert.ok {
             rounds.push(round);
-            return Ok(done(
-                Some(file),
-                r,
-                rounds,
-                Some(cert),
-                None,
-                notes,
-                started,
-            ));
+            let s = done(Some(file), r, rounds, Some(cert), None, notes, started);
+            return Ok(s);
         }
         round.certificate_failures = cert.failures.clone();
         rounds.push(round);

@@ -106,14 +106,14 @@ impl Requirement {
             ));
         }
         let torque_limit = torque_limit::<G, N>(req.torque_limit.as_ref(), file)?;
-        let (initial_error, source, qd_box) = initial_set::<G, N>(sc, file, r)?;
+        let set = initial_set::<G, N>(sc, file, r)?;
         Ok(Self {
             budget: req.budget,
             accuracy: accuracy.to_vec(),
             torque_limit,
-            initial_error,
-            initial_error_source: source,
-            initial_velocity: qd_box.to_vec(),
+            initial_error: set.error,
+            initial_error_source: set.source,
+            initial_velocity: set.velocity.to_vec(),
             nominal_factor: check_range(
                 file,
                 "uncertainty.nominal_factor_range",
@@ -173,13 +173,23 @@ fn torque_limit<G: GeneratedModel<N>, const N: usize>(
     })
 }
 
+/// The initial set of `[initial_set]`, resolved on a model.
+struct InitialSet<const N: usize> {
+    /// Per coordinate, the initial-error interval.
+    error: Vec<[f64; 2]>,
+    /// Per coordinate, where it comes from: `"URDF limits"` (about `r(0)`) or `"box"`.
+    source: Vec<String>,
+    /// The velocity box `|q̇(0)| <= v`.
+    velocity: [f64; N],
+}
+
 /// The initial set of `[initial_set]`: per coordinate the initial-error interval and
 /// where it comes from (URDF limits about `r(0)`, or the box), and the velocity box.
 fn initial_set<G: GeneratedModel<N>, const N: usize>(
     sc: &Scenario,
     file: &str,
     r: &Harmonic<N>,
-) -> Result<(Vec<[f64; 2]>, Vec<String>, [f64; N]), ScenarioError> {
+) -> Result<InitialSet<N>, ScenarioError> {
     let set = &sc.initial_set;
     let unit = |i: usize| match G::COORDINATES[i].kind {
         CoordinateKind::Angle => 1.0,
@@ -220,5 +230,9 @@ fn initial_set<G: GeneratedModel<N>, const N: usize>(
             }
         }
     }
-    Ok((initial_error, source, qd_box))
+    Ok(InitialSet {
+        error: initial_error,
+        source,
+        velocity: qd_box,
+    })
 }

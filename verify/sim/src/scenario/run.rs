@@ -11,8 +11,8 @@ use fxt_control::controller::presets::{
 };
 use fxt_control::paper::PaperGains;
 use fxt_control::{
-    AccelerationSource, Controller, Dynamics, Fasmdob, Ftdob, GainError, GeneratedModel, Harmonic,
-    NoObserver, ObserverSurface, Reference, Scaled, Shared, StageCache,
+    AccelerationSource, Controller, Dynamics, Fasmdob, FasmdobGains, Ftdob, GainError,
+    GeneratedModel, Harmonic, NoObserver, ObserverSurface, Reference, Scaled, Shared, StageCache,
 };
 use std::collections::BTreeMap;
 
@@ -348,24 +348,7 @@ impl<const N: usize> Env<'_, N> {
         let g = &x.gains;
         let ge = |e: GainError| RunError::from(gain_err(file, e));
         let c = &x.scenario.controller;
-        let surface = match c.observer_surface {
-            SurfaceKind::Derivative => ObserverSurface::Derivative,
-            SurfaceKind::AsPrinted => ObserverSurface::AsPrinted,
-        };
-        let accel = match c.acceleration {
-            AccelKind::Plant => AccelerationSource::Plant,
-            AccelKind::Estimated => AccelerationSource::Estimated {
-                cutoff_hz: c.acceleration_cutoff_hz,
-            },
-        };
-        let fasmdob = Fasmdob::new(g.paper.observer)
-            .map_err(ge)?
-            .with_surface(surface)
-            .with_acceleration(accel);
-        let fixed = Fasmdob::fixed_gain(g.paper.observer, g.fixed_chi)
-            .map_err(ge)?
-            .with_surface(surface)
-            .with_acceleration(accel);
+        let (fasmdob, fixed) = fasmdob_observers(c, g.paper.observer, g.fixed_chi).map_err(ge)?;
         let ftdob = Ftdob::new(g.ftdob).map_err(ge)?;
         let nom = || nominal.clone();
         let p = &g.paper;
@@ -473,4 +456,30 @@ impl<const N: usize> Env<'_, N> {
             specialized: self.specialized,
         })
     }
+}
+
+/// The FASMDOB with adaptive gain and with fixed gain `chi`, each with the reading of its
+/// surface (9) and the source of `q̈` that `[controller]` chooses.
+fn fasmdob_observers<const N: usize>(
+    c: &ControllerSpec,
+    gains: FasmdobGains<N>,
+    chi: [f64; N],
+) -> Result<(Fasmdob<N>, Fasmdob<N>), GainError> {
+    let surface = match c.observer_surface {
+        SurfaceKind::Derivative => ObserverSurface::Derivative,
+        SurfaceKind::AsPrinted => ObserverSurface::AsPrinted,
+    };
+    let accel = match c.acceleration {
+        AccelKind::Plant => AccelerationSource::Plant,
+        AccelKind::Estimated => AccelerationSource::Estimated {
+            cutoff_hz: c.acceleration_cutoff_hz,
+        },
+    };
+    let adaptive = Fasmdob::new(gains)?
+        .with_surface(surface)
+        .with_acceleration(accel);
+    let fixed = Fasmdob::fixed_gain(gains, chi)?
+        .with_surface(surface)
+        .with_acceleration(accel);
+    Ok((adaptive, fixed))
 }

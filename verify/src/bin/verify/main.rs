@@ -30,7 +30,8 @@ mod simulate;
 mod synthesize;
 
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
-use fxt_control::Dynamics;
+use fxt_control::{Dynamics, GeneratedModel};
+use fxt_verify::model::{ModelHandle, ModelVisitor};
 use std::process::ExitCode;
 use std::time::Duration;
 
@@ -173,12 +174,16 @@ fn main() -> ExitCode {
     }
 }
 
-fn unknown_model(name: &str) -> Box<dyn std::error::Error> {
-    let names: Vec<&str> = fxt_generated::MODELS.iter().map(|m| m.name).collect();
-    err(format!(
-        "unknown model \"{name}\"; generated models: {}",
-        names.join(", ")
-    ))
+/// `verify bench` on one model's `Specialized` code.
+struct TimeModel {
+    budget: Duration,
+}
+
+impl ModelVisitor for TimeModel {
+    type Output = fxt_verify::timing::Timings;
+    fn visit<G: GeneratedModel<N>, const N: usize>(self) -> Self::Output {
+        fxt_verify::timing::time_model::<_, N>(&G::specialized(), self.budget)
+    }
 }
 
 fn array<const N: usize>(
@@ -210,6 +215,18 @@ fn dynamics_json<M: Dynamics<N>, const N: usize>(
     let qd = array::<N>("qd", qd)?;
     let (h, c) = model.mass_and_coriolis(&q, &qd);
     let g = model.gravity_torque(&q);
+    let entries = [
+        ("H", h.as_flattened()),
+        ("C", c.as_flattened()),
+        ("g", &g[..]),
+    ];
+    for (matrix, values) in entries {
+        if let Some((k, x)) = values.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+            return Err(err(format!(
+                "model {name}: {matrix} is not finite at q = {q:?}, qd = {qd:?} (entry {k} = {x}); the model's numbers overflow at this state"
+            )));
+        }
+    }
     Ok(serde_json::json!({
         "model": name,
         "dof": N,
@@ -293,14 +310,18 @@ fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
             parametric,
             json,
         } => {
-            let v = fxt_generated::with_model!(model.as_str(), m => {
+            let handle = ModelHandle::resolve(&model)?;
+            // The parametrised variant at the URDF's numbers is the module's
+            // `Model::default()`, which only the module names: `with_model!` on a name
+            // resolved above.
+            let v = fxt_generated::with_model!(handle.name(), m => {
                 if parametric {
                     dynamics_json::<_, { m::DOF }>(&model, &m::Model::default(), &q, &qd)
                 } else {
                     dynamics_json::<_, { m::DOF }>(&model, &m::Specialized, &q, &qd)
                 }
             })
-            .ok_or_else(|| unknown_model(&model))??;
+            .ok_or_else(|| err(format!("model {model} not compiled in")))??;
             if json {
                 println!("{}", serde_json::to_string_pretty(&v)?);
             } else {
@@ -316,10 +337,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
                 return Err(err(format!("--seconds {seconds} must be in (0, 60]")));
             }
             let budget = Duration::from_secs_f64(seconds);
-            let t = fxt_generated::with_model!(model.as_str(), m => {
-                fxt_verify::timing::time_model::<_, { m::DOF }>(&m::Specialized, budget)
-            })
-            .ok_or_else(|| unknown_model(&model))?;
+            let t = ModelHandle::resolve(&model)?.dispatch(TimeModel { budget });
             if json {
                 let out = serde_json::json!({
                     "model": model,
