@@ -44,7 +44,7 @@ enum fxt_status_code {
     FXT_ERR_NOT_INITIALIZED = 6,
     /** a scalar argument is out of range (dt <= 0, nominal factor <= 0). */
     FXT_ERR_BAD_ARGUMENT = 7,
-    /** the controller computed a non-finite torque or state derivative. */
+    /** a computed result (torque, state derivative, dynamics output) is not finite. */
     FXT_ERR_NON_FINITE_RESULT = 8,
     /** the model has no floating base. */
     FXT_ERR_NOT_FREE_FLOATING = 9,
@@ -54,6 +54,11 @@ enum fxt_status_code {
 
 /** Static NUL-terminated text of a status code ("unknown status code" for others). */
 const char *fxt_status_message(fxt_status code);
+
+/** sin(x) and cos(x) exactly as the generated dynamics compute them (musl's algorithm,
+ *  Rust crate libm): C code that evaluates its reference or disturbance with it matches
+ *  Rust bit for bit. FXT_ERR_NULL_POINTER if an output is NULL. */
+fxt_status fxt_sincos(double x, double *s_out, double *c_out);
 
 /* ===================== model paper_robot (free-floating) =====================
  * Coordinates (vector order):

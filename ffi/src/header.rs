@@ -104,7 +104,11 @@ fn status_block(out: &mut String) {
     out.push_str("};\n\n");
     out.push_str(
         "/** Static NUL-terminated text of a status code (\"unknown status code\" for others). */\n\
-         const char *fxt_status_message(fxt_status code);\n\n",
+         const char *fxt_status_message(fxt_status code);\n\n\
+         /** sin(x) and cos(x) exactly as the generated dynamics compute them (musl's algorithm,\n \
+         *  Rust crate libm): C code that evaluates its reference or disturbance with it matches\n \
+         *  Rust bit for bit. FXT_ERR_NULL_POINTER if an output is NULL. */\n\
+         fxt_status fxt_sincos(double x, double *s_out, double *c_out);\n\n",
     );
 }
 

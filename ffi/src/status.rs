@@ -24,7 +24,8 @@ pub enum Status {
     NotInitialized = 6,
     /// A scalar argument is out of range (a step `dt <= 0`, a nominal factor `<= 0`).
     BadArgument = 7,
-    /// The controller computed a non-finite torque or state derivative.
+    /// A computed result is not finite (a torque, a state derivative, or a dynamics output
+    /// of parameters that make `H` infinite).
     NonFiniteResult = 8,
     /// The model has no floating base (`base_twist` of a fixed-base model).
     NotFreeFloating = 9,
@@ -112,5 +113,35 @@ pub fn guard(f: impl FnOnce() -> Result<(), Status>) -> i32 {
         Ok(Ok(())) => Status::Ok as i32,
         Ok(Err(s)) => s as i32,
         Err(_) => Status::Internal as i32,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_panic_inside_the_guard_is_the_internal_status() {
+        let prev = std::panic::take_hook();
+        std::panic::set_hook(Box::new(|_| {}));
+        let code = guard(|| panic!("a bug"));
+        std::panic::set_hook(prev);
+        assert_eq!(code, Status::Internal as i32);
+        assert_eq!(guard(|| Err(Status::BadGain)), 4);
+        assert_eq!(guard(|| Ok(())), 0);
+    }
+
+    #[test]
+    fn every_code_has_its_own_message() {
+        let texts: std::collections::BTreeSet<_> =
+            Status::ALL.iter().map(|s| s.message()).collect();
+        assert_eq!(texts.len(), Status::ALL.len());
+        for s in Status::ALL {
+            // SAFETY: fxt_status_message returns a static NUL-terminated string.
+            let c = unsafe { std::ffi::CStr::from_ptr(fxt_status_message(s as i32)) };
+            assert_eq!(c.to_str().ok(), Some(s.message().trim_end_matches('\0')));
+        }
+        let unknown = unsafe { std::ffi::CStr::from_ptr(fxt_status_message(99)) };
+        assert_eq!(unknown.to_str().ok(), Some("unknown status code"));
     }
 }

@@ -24,6 +24,7 @@
 
 mod certify;
 mod check;
+mod export_gains;
 mod main_job;
 mod reproduce;
 mod simulate;
@@ -90,6 +91,8 @@ enum Command {
     Reproduce(reproduce::ReproduceArgs),
     /// Check a gain file: the paper's constraints, fixed-time bounds, convergence regions.
     Check(Box<check::CheckArgs>),
+    /// A gain file as a C header with a `static const fxt_<model>_gains` (fxt_ffi.h).
+    ExportGains(export_gains::ExportGainsArgs),
 }
 
 #[derive(Debug)]
@@ -275,6 +278,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
         Command::Simulate(args) => simulate::simulate_command(&args)?,
         Command::Reproduce(args) => reproduce::reproduce_command(&args)?,
         Command::Check(args) => check::check_command(&args)?,
+        Command::ExportGains(args) => export_gains::export_gains_command(&args)?,
         Command::Synthesize(args) => synthesize::synthesize_command(&args)?,
         Command::Models => {
             for m in fxt_generated::MODELS {
