@@ -86,7 +86,7 @@ impl Status {
                 "a scalar argument is out of range (dt <= 0, nominal factor <= 0)\0"
             }
             Status::NonFiniteResult => {
-                "the controller computed a non-finite torque or state derivative\0"
+                "a computed result (torque, state derivative, dynamics output) is not finite\0"
             }
             Status::NotFreeFloating => "the model has no floating base\0",
             Status::Internal => "internal error (a bug in fxt-ffi): please report it\0",

@@ -13,12 +13,17 @@ fn examples() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("examples")
 }
 
-/// `libfxt_ffi.a` of the build that made this test (`target/<profile>/`).
+/// `libfxt_ffi.a` of the build that made this test: `target/<profile>/deps/`, where
+/// `cargo test` writes the library's crate types (`target/<profile>/` holds the one of
+/// the last `cargo build`, which may be older).
 fn static_lib() -> Option<PathBuf> {
-    let exe = std::env::current_exe().ok()?;
-    let profile_dir = exe.parent()?.parent()?;
-    let lib = profile_dir.join("libfxt_ffi.a");
-    lib.exists().then_some(lib)
+    let deps = std::env::current_exe().ok()?.parent()?.to_path_buf();
+    [
+        deps.join("libfxt_ffi.a"),
+        deps.parent()?.join("libfxt_ffi.a"),
+    ]
+    .into_iter()
+    .find(|p| p.exists())
 }
 
 /// Compiles `source` into an executable; `None` (with a note) without a compiler or library.
