@@ -1,5 +1,6 @@
 //! ns per call through the C ABI against the same Rust call, on the paper's robot:
-//! the mass matrix, the forward dynamics and the controller torque.
+//! the mass matrix, the forward dynamics and the controller torque, and the cost of
+//! validating the gains (which each controller call through the C ABI repeats).
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use fxt_control::{Dynamics, GeneratedModel};
 use fxt_ffi::paper_robot as m;
@@ -74,6 +75,9 @@ fn bench(c: &mut Criterion) {
         use fxt_control::Controller;
         let mm = fxt_control::Measurement { t: 0.0, q, qd };
         b.iter(|| rust.torque(black_box(&mm), black_box(&r), black_box(&x)))
+    });
+    c.bench_function("gains_check c_abi (the per-call rebuild of the law)", |b| {
+        b.iter(|| unsafe { m::fxt_paper_robot_gains_check(black_box(&gains)) })
     });
     c.bench_function("controller_torque c_abi", |b| {
         b.iter(|| unsafe {
