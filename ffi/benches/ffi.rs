@@ -61,11 +61,17 @@ fn bench(c: &mut Criterion) {
     };
     assert_eq!(status, 0);
     let ctl = unsafe { ctl.assume_init() };
-    let rust = fxt_control::nftsmc::fasmdob_nftsmc(
-        fxt_control::Scaled::new(model, 0.8).expect("0.8 > 0"),
-        &fxt_control::paper::PaperGains::paper_table2(),
-    )
-    .expect("Table 2 gains are defined");
+    let rust = fxt_control::ObserverBasedController::new(
+        fxt_control::Scaled::new(model, 0.8).expect("f > 0"),
+        fxt_control::SlidingModeLaw::new(
+            fxt_control::NftsmSurface::new(fxt_control::NftsmGains::paper_table2())
+                .expect("Table 2 is defined"),
+            fxt_control::ArctanReachingLaw::new(fxt_control::ArctanReachingGains::paper_table2())
+                .expect("Table 2 is defined"),
+        ),
+        fxt_control::Fasmdob::new(fxt_control::FasmdobGains::paper_table2())
+            .expect("Table 2 is defined"),
+    );
     let x = {
         use fxt_control::Controller;
         let mm = fxt_control::Measurement { t: 0.0, q, qd };

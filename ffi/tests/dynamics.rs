@@ -133,11 +133,17 @@ fn c_controller_equals_rust_controller() {
         &fxt_control::NftsmGains::paper_table2(),
         &fxt_control::ArctanReachingGains::paper_table2(),
     );
-    let rust = fxt_control::nftsmc::fasmdob_nftsmc(
+    let rust = fxt_control::ObserverBasedController::new(
         fxt_control::Scaled::new(<m::G as GeneratedModel<3>>::specialized(), 0.8).expect("f > 0"),
-        &fxt_control::paper::PaperGains::paper_table2(),
-    )
-    .expect("Table 2 is defined");
+        fxt_control::SlidingModeLaw::new(
+            fxt_control::NftsmSurface::new(fxt_control::NftsmGains::paper_table2())
+                .expect("Table 2 is defined"),
+            fxt_control::ArctanReachingLaw::new(fxt_control::ArctanReachingGains::paper_table2())
+                .expect("Table 2 is defined"),
+        ),
+        fxt_control::Fasmdob::new(fxt_control::FasmdobGains::paper_table2())
+            .expect("Table 2 is defined"),
+    );
     let mut rng = Rng(7);
     for _ in 0..50 {
         let (q, qd, qdd) = (rng.vec(), rng.vec(), rng.vec());
