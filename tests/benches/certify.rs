@@ -61,6 +61,8 @@ fn bench_sweep<G: fxt_control::GeneratedModel<N>, const N: usize>(
     cases: &[(&str, Scenario, SweepOptions)],
     gains: &Path,
 ) {
+    let source = fxt_verify::source::Source::File(gains.to_path_buf());
+    let gains = fxt_verify::gains_file::load_source::<N>(&source, G::NAME).expect("gain file");
     let mut g = c.benchmark_group(group);
     g.sample_size(10).warm_up_time(Duration::from_secs(1));
     for (name, sc, o) in cases {
@@ -68,8 +70,15 @@ fn bench_sweep<G: fxt_control::GeneratedModel<N>, const N: usize>(
         g.throughput(Throughput::Elements(runs));
         g.bench_function(*name, |b| {
             b.iter(|| {
-                let c = certify_model::<G, N>(sc, group, gains, o, &CheckOptions::default())
-                    .expect("certificate");
+                let c = certify_model::<G, N>(
+                    sc,
+                    group,
+                    &gains,
+                    o,
+                    &CheckOptions::default(),
+                    &fxt_verify::certify::Silent,
+                )
+                .expect("certificate");
                 assert_eq!(c.runs.len() as u64, runs);
                 c
             })

@@ -9,6 +9,21 @@ use fxt_verify::synth::{self, program::GAINS, SynthOptions};
 use std::path::PathBuf;
 use std::process::Command;
 
+/// The paper robot's default scenario with `sets` (as `--model paper_robot --set …`).
+fn paper_scenario(sets: &[String]) -> (fxt_verify::scenario::Scenario, String) {
+    let r = fxt_verify::request::ScenarioRequest {
+        model: Some("paper_robot".into()),
+        patch: fxt_verify::request::ScenarioPatch {
+            sets: sets.to_vec(),
+            ..Default::default()
+        },
+        ..Default::default()
+    }
+    .resolve()
+    .unwrap();
+    (r.scenario, r.label)
+}
+
 type Model = fxt_generated::paper_robot::Generated;
 
 fn scenario(budget: f64) -> (Scenario, String) {
@@ -18,7 +33,7 @@ fn scenario(budget: f64) -> (Scenario, String) {
         "duration=4.0".into(),
         "simulation.dt=5e-4".into(),
     ];
-    check::scenario_for(Some("paper_robot"), None, &sets).unwrap()
+    paper_scenario(&sets)
 }
 
 fn tmp(name: &str) -> PathBuf {
@@ -43,7 +58,8 @@ fn synthesized_gains_meet_the_requirement_under_verify_check() {
     let x = Experiment::<3>::new::<Model>(&sc, &label).unwrap();
     let t = fxt_verify::scenario::default_gains::<3>();
     let work = tmp("check").join("g.toml");
-    let s = synth::synthesize::<Model, 3>(&x, &t, &quick(), &work).unwrap();
+    let s = synth::synthesize::<Model, 3>(&x, &t, &quick(), &work, &fxt_verify::certify::Silent)
+        .unwrap();
     let f = s.file.expect("3 s and 1e-3 are feasible");
     for c in &s.coordinates {
         assert!(
@@ -62,7 +78,13 @@ fn synthesized_gains_meet_the_requirement_under_verify_check() {
         fxt_verify::gains_file::file_to_toml(&f, &["test".into()]),
     )
     .unwrap();
-    let r = check::check_file(&sc, &label, &work, &CheckOptions::default()).unwrap();
+    let r = check::check(
+        &sc,
+        &label,
+        &fxt_verify::source::Source::File(work.to_path_buf()),
+        &CheckOptions::default(),
+    )
+    .unwrap();
     assert!(r.ok, "{:?}", r.failures);
     assert_eq!(r.constants_source, "gain file");
     assert_eq!(r.premise.source, "gain file");
@@ -90,7 +112,14 @@ fn an_impossible_budget_reports_the_closest_one() {
         gain_box: [1e-3, 1e3],
         ..quick()
     };
-    let s = synth::synthesize::<Model, 3>(&x, &t, &o, &tmp("closest").join("g.toml")).unwrap();
+    let s = synth::synthesize::<Model, 3>(
+        &x,
+        &t,
+        &o,
+        &tmp("closest").join("g.toml"),
+        &fxt_verify::certify::Silent,
+    )
+    .unwrap();
     assert!(s.file.is_none());
     let closest = s
         .closest_budget
@@ -99,7 +128,14 @@ fn an_impossible_budget_reports_the_closest_one() {
     // ... and that budget is met.
     let (sc, label) = scenario(closest);
     let x = Experiment::<3>::new::<Model>(&sc, &label).unwrap();
-    let s = synth::synthesize::<Model, 3>(&x, &t, &o, &tmp("closest2").join("g.toml")).unwrap();
+    let s = synth::synthesize::<Model, 3>(
+        &x,
+        &t,
+        &o,
+        &tmp("closest2").join("g.toml"),
+        &fxt_verify::certify::Silent,
+    )
+    .unwrap();
     assert!(s.file.is_some());
 }
 
@@ -109,10 +145,24 @@ fn a_heavy_weight_lowers_its_gain() {
     let x = Experiment::<3>::new::<Model>(&sc, &label).unwrap();
     let t = fxt_verify::scenario::default_gains::<3>();
     let ks = GAINS.iter().position(|g| g.1 == "K_s").unwrap();
-    let plain = synth::synthesize::<Model, 3>(&x, &t, &quick(), &tmp("w1").join("g.toml")).unwrap();
+    let plain = synth::synthesize::<Model, 3>(
+        &x,
+        &t,
+        &quick(),
+        &tmp("w1").join("g.toml"),
+        &fxt_verify::certify::Silent,
+    )
+    .unwrap();
     let mut o = quick();
     o.weights[ks] = 20.0;
-    let heavy = synth::synthesize::<Model, 3>(&x, &t, &o, &tmp("w2").join("g.toml")).unwrap();
+    let heavy = synth::synthesize::<Model, 3>(
+        &x,
+        &t,
+        &o,
+        &tmp("w2").join("g.toml"),
+        &fxt_verify::certify::Silent,
+    )
+    .unwrap();
     let k = |s: &synth::Synthesis<3>| s.coordinates[0].solved.gains[ks];
     assert!(k(&heavy) < k(&plain), "{} vs {}", k(&heavy), k(&plain));
 }
