@@ -1,6 +1,7 @@
 //! ns per call through the C ABI against the same Rust call, on the paper's robot:
-//! the mass matrix, the forward dynamics and the controller torque, and the cost of
-//! validating the gains (which each controller call through the C ABI repeats).
+//! the mass matrix, the forward dynamics and the controller torque, the cost of
+//! validating the gains (done once, by `_controller_init`) and of the fingerprint of the
+//! gains that each controller call compares with the one stored at validation.
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use fxt_control::{Dynamics, GeneratedModel};
 use fxt_ffi::paper_robot as m;
@@ -82,8 +83,11 @@ fn bench(c: &mut Criterion) {
         let mm = fxt_control::Measurement { t: 0.0, q, qd };
         b.iter(|| rust.torque(black_box(&mm), black_box(&r), black_box(&x)))
     });
-    c.bench_function("gains_check c_abi (the per-call rebuild of the law)", |b| {
+    c.bench_function("gains_check c_abi (validation, once per init)", |b| {
         b.iter(|| unsafe { m::fxt_paper_robot_gains_check(black_box(&gains)) })
+    });
+    c.bench_function("gains_fingerprint (per controller call)", |b| {
+        b.iter(|| fxt_ffi::controller::gains_fingerprint(black_box(&gains)))
     });
     c.bench_function("controller_torque c_abi", |b| {
         b.iter(|| unsafe {

@@ -214,21 +214,29 @@ typedef struct fxt_paper_robot_reference {
 } fxt_paper_robot_reference;
 
 /** The controller: fixed size, no heap. Written by fxt_paper_robot_controller_init; only x may be
- *  changed by the caller (an integrator of the continuous loop advances it). */
+ *  changed by the caller (an integrator of the continuous loop advances it). Gains
+ *  changed in place are validated again on each call (slow) until _controller_step,
+ *  which stores them as validated; re-initialise instead. */
 typedef struct fxt_paper_robot_controller {
     /** Model tag, set by _controller_init (0: not initialised). */
     uint64_t tag;
+    /** Fingerprint of the bits of gains when they were validated. */
+    uint64_t gains_fingerprint;
     /** The validated gains. */
     fxt_paper_robot_gains gains;
     /** Nominal factor f: H0 = f H, C0 = f C, g0 = f g (the paper: 0.8). */
     double nominal_factor;
+    /** H1_i of (14), derived from the gains. */
+    double h1[3];
+    /** H2_i of (14), derived from the gains. */
+    double h2[3];
     /** Controller state, in this order: phi[0], phi[1], phi[2], t_hat[0], t_hat[1], t_hat[2], chi_hat[0], chi_hat[1], chi_hat[2]. */
     double x[9];
 } fxt_paper_robot_controller;
 
 /* The C layout must be Rust's: these fail to compile otherwise. */
 typedef char fxt_paper_robot_gains_size_check[(sizeof(fxt_paper_robot_gains) == 680) ? 1 : -1];
-typedef char fxt_paper_robot_controller_size_check[(sizeof(fxt_paper_robot_controller) == 768) ? 1 : -1];
+typedef char fxt_paper_robot_controller_size_check[(sizeof(fxt_paper_robot_controller) == 824) ? 1 : -1];
 typedef char fxt_paper_robot_params_size_check[(sizeof(fxt_paper_robot_params) == 36 * sizeof(double)) ? 1 : -1];
 
 /* --- paper_robot: dynamics H(q) q'' + C(q, q') q' + g(q) = tau (1), URDF numbers folded in --- */

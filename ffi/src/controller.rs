@@ -3,15 +3,20 @@
 //! * [`CGains`]: the gains, one value per coordinate, validated by
 //!   `fxt_<model>_gains_check` and `_controller_init` (a gain that makes the law undefined
 //!   gives [`Status::BadGain`]; the paper's advisory ranges are not enforced, as in Rust).
-//! * [`CController`]: the validated gains, the nominal factor `f` (`H₀ = fH`, `C₀ = fC`)
-//!   and the controller state `x` (`φ`, `T̂`, `χ̂` of FASMDOB, [`StateVector`] order), tagged
-//!   by `_controller_init` so that an uninitialised or foreign struct is refused.
+//! * [`CController`]: the validated gains, the nominal factor `f` (`H₀ = fH`, `C₀ = fC`),
+//!   the constants `H₁`, `H₂` of (14) derived from the gains, and the controller state `x`
+//!   (`φ`, `T̂`, `χ̂` of FASMDOB, [`StateVector`] order), tagged by `_controller_init` so
+//!   that an uninitialised or foreign struct is refused.
 //!
-//! The Rust controller is rebuilt from the struct on each call (a few dozen operations):
-//! the struct holds only numbers, so the caller may copy it with `memcpy` (an integrator
-//! does, for its stages) and place it in static memory. The nominal model is the
-//! constant-folded `Specialized` model scaled by `f`, evaluated once per state through a
-//! [`StageCache`] on the stack, exactly as `verify simulate` builds it.
+//! The Rust controller is rebuilt from the struct on each call: the struct holds only
+//! numbers, so the caller may copy it with `memcpy` (an integrator does, for its stages) and
+//! place it in static memory. The gains are validated once, by `_controller_init`, which
+//! also stores a fingerprint of their bits ([`gains_fingerprint`]); a call whose gains
+//! still have that fingerprint builds the law with the `from_validated` constructors of
+//! `fxt_control` (no checks, no derivation), and a call whose gains were changed since
+//! validates them again (as the init does). The nominal model is the constant-folded
+//! `Specialized` model scaled by `f`, evaluated once per state through a [`StageCache`] on
+//! the stack, exactly as `verify simulate` builds it.
 
 use crate::io::{non_null, read_finite, read_struct, write};
 use crate::status::Status;
@@ -51,6 +56,11 @@ macro_rules! gain_block {
             /// Whether every value is finite.
             pub fn is_finite(&self) -> bool {
                 true $(&& self.$field.iter().all(|v| v.is_finite()))*
+            }
+
+            /// Adds the bits of every value, in declaration order, to `f`.
+            fn fingerprint_into(&self, f: &mut Fingerprint) {
+                $(for v in &self.$field { f.add(v.to_bits()); })*
             }
         }
     };
@@ -150,10 +160,16 @@ pub struct CReference<const N: usize> {
 pub struct CController<const N: usize, const L: usize> {
     /// The model's tag, written by `_controller_init`.
     pub tag: u64,
+    /// [`gains_fingerprint`] of `gains` when they were validated.
+    pub gains_fingerprint: u64,
     /// The validated gains.
     pub gains: CGains<N>,
     /// Nominal factor `f`: `H₀ = fH`, `C₀ = fC`, `g₀ = fg`.
     pub nominal_factor: f64,
+    /// `H₁ᵢ` of (14), derived from the validated gains.
+    pub h1: [f64; N],
+    /// `H₂ᵢ` of (14), derived from the validated gains.
+    pub h2: [f64; N],
     /// Controller state `x` (`φ`, then `T̂`, then `χ̂`, each in coordinate order).
     pub x: [f64; L],
 }
@@ -162,6 +178,45 @@ pub struct CController<const N: usize, const L: usize> {
 pub type State<const N: usize> = ControllerState<NoState, FasmdobState<N>>;
 
 type Law<const N: usize> = SlidingModeLaw<NftsmSurface<N>, ArctanReachingLaw<N>>;
+
+/// A running fingerprint of 64-bit words: the sum of word `k` rotated left by `7k mod 64`
+/// bits, from a fixed non-zero start. Changing any one word always changes it (rotation and
+/// addition are bijective); it costs about one rotation and one addition per word, with no
+/// dependence between words but the sum.
+struct Fingerprint {
+    sum: u64,
+    index: u32,
+}
+
+impl Fingerprint {
+    fn add(&mut self, word: u64) {
+        self.sum = self
+            .sum
+            .wrapping_add(word.rotate_left(self.index.wrapping_mul(7) % 64));
+        self.index = self.index.wrapping_add(1);
+    }
+}
+
+/// The fingerprint of the bits of `gains` (`dof`, `reserved` and every gain, in the
+/// struct's order) that `_controller_init` stores with the validated gains.
+pub fn gains_fingerprint<const N: usize>(gains: &CGains<N>) -> u64 {
+    let mut f = Fingerprint {
+        sum: 0x9e37_79b9_7f4a_7c15,
+        index: 0,
+    };
+    f.add(u64::from(gains.dof) | u64::from(gains.reserved) << 32);
+    gains.observer.fingerprint_into(&mut f);
+    gains.surface.fingerprint_into(&mut f);
+    gains.reaching.fingerprint_into(&mut f);
+    f.sum
+}
+
+/// The constants of the law derived from the gains: `H₁`, `H₂` of (14).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Derived<const N: usize> {
+    h1: [f64; N],
+    h2: [f64; N],
+}
 
 impl<const N: usize> CGains<N> {
     /// From the `fxt_control` gain structs.
@@ -179,8 +234,9 @@ impl<const N: usize> CGains<N> {
         }
     }
 
-    /// The law and observer these gains define, or why not.
-    fn build(&self) -> Result<(Law<N>, Fasmdob<N>), Status> {
+    /// The law and observer these gains define and the constants derived from them, or why
+    /// not.
+    fn build(&self) -> Result<(Law<N>, Fasmdob<N>, Derived<N>), Status> {
         if self.dof as usize != N {
             return Err(Status::WrongModel);
         }
@@ -188,14 +244,52 @@ impl<const N: usize> CGains<N> {
             return Err(Status::NonFinite);
         }
         let bad = |_| Status::BadGain;
+        let surface = NftsmSurface::new(self.surface.to_rust()).map_err(bad)?;
+        let (h1, h2) = surface.h1_h2();
         let law = SlidingModeLaw::new(
-            NftsmSurface::new(self.surface.to_rust()).map_err(bad)?,
+            surface,
             ArctanReachingLaw::new(self.reaching.to_rust()).map_err(bad)?,
         );
         let observer = Fasmdob::new(self.observer.to_rust())
             .map_err(bad)?
             .with_surface(ObserverSurface::Derivative);
-        Ok((law, observer))
+        Ok((law, observer, Derived { h1, h2 }))
+    }
+
+    /// [`Self::build`] for gains that passed it and the constants it derived, without
+    /// checking or deriving again.
+    fn build_validated(&self, d: &Derived<N>) -> (Law<N>, Fasmdob<N>) {
+        let law = SlidingModeLaw::new(
+            NftsmSurface::from_validated(self.surface.to_rust(), d.h1, d.h2),
+            ArctanReachingLaw::from_validated(self.reaching.to_rust()),
+        );
+        let observer = Fasmdob::from_validated(self.observer.to_rust())
+            .with_surface(ObserverSurface::Derivative);
+        (law, observer)
+    }
+}
+
+impl<const N: usize, const L: usize> CController<N, L> {
+    /// The law and observer of the gains: from the stored derived constants when the gains
+    /// still have the fingerprint stored at validation, else validated again.
+    fn law_and_observer(&self) -> Result<(Law<N>, Fasmdob<N>), Status> {
+        if gains_fingerprint(&self.gains) == self.gains_fingerprint {
+            let derived = Derived {
+                h1: self.h1,
+                h2: self.h2,
+            };
+            Ok(self.gains.build_validated(&derived))
+        } else {
+            self.gains.build().map(|(law, observer, _)| (law, observer))
+        }
+    }
+
+    /// Validates the gains and stores their fingerprint and derived constants.
+    fn validate_gains(&mut self) -> Result<(), Status> {
+        let (_, _, derived) = self.gains.build()?;
+        self.gains_fingerprint = gains_fingerprint(&self.gains);
+        (self.h1, self.h2) = (derived.h1, derived.h2);
+        Ok(())
     }
 }
 
@@ -263,7 +357,8 @@ type Ctrl<'c, G, const N: usize> = ObserverBasedController<
 >;
 
 /// The controller of `c` (nominal model `f·Specialized` evaluated through `cache`) and
-/// its state, after checking the tag, the gains and the state.
+/// its state, after checking the tag, the gains (see [`CController::law_and_observer`])
+/// and the state.
 fn build<'c, G: GeneratedModel<N>, const N: usize, const L: usize>(
     c: &CController<N, L>,
     tag: u64,
@@ -276,7 +371,7 @@ fn build<'c, G: GeneratedModel<N>, const N: usize, const L: usize>(
             Status::WrongModel
         });
     }
-    let (law, observer) = c.gains.build()?;
+    let (law, observer) = c.law_and_observer()?;
     let nominal = Scaled::new(Shared::new(G::specialized(), cache), c.nominal_factor)
         .map_err(|_| Status::BadArgument)?;
     let x = to_state::<N, L>(&c.x);
@@ -319,10 +414,14 @@ pub unsafe fn controller_init<G: GeneratedModel<N>, const N: usize, const L: usi
     }
     let mut new = CController {
         tag,
+        gains_fingerprint: 0,
         gains,
         nominal_factor,
+        h1: [0.0; N],
+        h2: [0.0; N],
         x: [0.0; L],
     };
+    new.validate_gains()?;
     let (m, r) = (m0.measurement()?, r0.reference()?);
     let cache = StageCache::new();
     let (ctrl, _) = build::<G, N, L>(&new, tag, &cache)?;
@@ -417,6 +516,9 @@ pub unsafe fn controller_step<G: GeneratedModel<N>, const N: usize, const L: usi
         return Err(Status::BadArgument);
     }
     let (qdd, m, r) = (m.acceleration()?, m.measurement()?, r.reference()?);
+    if ctl.tag == tag && gains_fingerprint(&ctl.gains) != ctl.gains_fingerprint {
+        ctl.validate_gains()?; // changed since validated: validate once, for later calls
+    }
     let cache = StageCache::new();
     let (ctrl, mut x) = build::<G, N, L>(&ctl, tag, &cache)?;
     let tau = ctrl.torque(&m, &r, &x).map_err(control_error)?;

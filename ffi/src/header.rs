@@ -193,14 +193,22 @@ typedef struct {p}_reference {{
 }} {p}_reference;
 
 /** The controller: fixed size, no heap. Written by {p}_controller_init; only x may be
- *  changed by the caller (an integrator of the continuous loop advances it). */
+ *  changed by the caller (an integrator of the continuous loop advances it). Gains
+ *  changed in place are validated again on each call (slow) until _controller_step,
+ *  which stores them as validated; re-initialise instead. */
 typedef struct {p}_controller {{
     /** Model tag, set by _controller_init (0: not initialised). */
     uint64_t tag;
+    /** Fingerprint of the bits of gains when they were validated. */
+    uint64_t gains_fingerprint;
     /** The validated gains. */
     {p}_gains gains;
     /** Nominal factor f: H0 = f H, C0 = f C, g0 = f g (the paper: 0.8). */
     double nominal_factor;
+    /** H1_i of (14), derived from the gains. */
+    double h1[{n}];
+    /** H2_i of (14), derived from the gains. */
+    double h2[{n}];
     /** Controller state, in this order: {labels}. */
     double x[{l}];
 }} {p}_controller;

@@ -201,3 +201,88 @@ fn c_controller_equals_rust_controller() {
         }
     }
 }
+
+/// A controller initialised with `gains` at a fixed state, and that state.
+fn initialised(gains: &m::Gains) -> (m::Controller, CMeasurement<3>, CReference<3>) {
+    let r: Reference<3> = fxt_control::paper::reference(0.5);
+    let cm = CMeasurement {
+        t: 0.5,
+        q: [0.1, 0.3, -0.3],
+        qd: [0.1, 0.2, 0.3],
+        qdd: [0.0; 3],
+    };
+    let cr = CReference {
+        q: r.q,
+        qd: r.qd,
+        qdd: r.qdd,
+    };
+    let mut ctl = core::mem::MaybeUninit::<m::Controller>::uninit();
+    let status =
+        unsafe { m::fxt_paper_robot_controller_init(ctl.as_mut_ptr(), gains, 0.8, &cm, &cr) };
+    assert_eq!(status, 0);
+    (unsafe { ctl.assume_init() }, cm, cr)
+}
+
+fn torque(ctl: &m::Controller, cm: &CMeasurement<3>, cr: &CReference<3>) -> (i32, [f64; 3]) {
+    let mut tau = [f64::NAN; 3];
+    let status = unsafe { m::fxt_paper_robot_controller_torque(ctl, cm, cr, tau.as_mut_ptr()) };
+    (status, tau)
+}
+
+#[test]
+fn gains_changed_after_init_are_validated_again() {
+    let table2 = CGains::from_rust(
+        &fxt_control::FasmdobGains::paper_table2(),
+        &fxt_control::NftsmGains::paper_table2(),
+        &fxt_control::ArctanReachingGains::paper_table2(),
+    );
+    let mut other = table2;
+    other.surface.g1[0] = 0.6;
+    other.surface.omega_e[1] = 0.2;
+    let (fresh, cm, cr) = initialised(&other);
+    let want = torque(&fresh, &cm, &cr);
+    assert_eq!(want.0, 0);
+
+    // Valid gains written in place: the same torque as a controller initialised with them.
+    let (mut ctl, _, _) = initialised(&table2);
+    assert_ne!(torque(&ctl, &cm, &cr).1, want.1);
+    ctl.gains = other;
+    assert_eq!(torque(&ctl, &cm, &cr), want);
+    // `_step` stores them as validated (fingerprint and H1, H2 as the init's).
+    let mut tau = [0.0; 3];
+    let status =
+        unsafe { m::fxt_paper_robot_controller_step(&mut ctl, &cm, &cr, 1e-3, tau.as_mut_ptr()) };
+    assert_eq!(status, 0);
+    assert_eq!(tau, want.1);
+    assert_eq!(ctl.gains_fingerprint, fresh.gains_fingerprint);
+    assert_eq!((ctl.h1, ctl.h2), (fresh.h1, fresh.h2));
+
+    // A gain that makes the law undefined, written in place: refused, nothing written.
+    let (mut ctl, _, _) = initialised(&table2);
+    ctl.gains.surface.omega_e[2] = 0.0;
+    assert_eq!(torque(&ctl, &cm, &cr).0, fxt_ffi::Status::BadGain as i32);
+    let before = ctl;
+    let status =
+        unsafe { m::fxt_paper_robot_controller_step(&mut ctl, &cm, &cr, 1e-3, tau.as_mut_ptr()) };
+    assert_eq!(status, fxt_ffi::Status::BadGain as i32);
+    assert_eq!(ctl, before);
+}
+
+#[test]
+fn gains_fingerprint_changes_with_any_single_gain() {
+    let g = CGains::from_rust(
+        &fxt_control::FasmdobGains::paper_table2(),
+        &fxt_control::NftsmGains::paper_table2(),
+        &fxt_control::ArctanReachingGains::paper_table2(),
+    );
+    let base = fxt_ffi::controller::gains_fingerprint(&g);
+    let mut changed = g;
+    changed.reaching.v3[2] = f64::from_bits(0.5f64.to_bits() ^ 1); // last bit of the last gain
+    assert_ne!(fxt_ffi::controller::gains_fingerprint(&changed), base);
+    let mut changed = g;
+    changed.observer.omega_obs[0] = -g.observer.omega_obs[0]; // the sign bit of the first
+    assert_ne!(fxt_ffi::controller::gains_fingerprint(&changed), base);
+    let mut swapped = g;
+    (swapped.reaching.k4[0], swapped.reaching.k4[1]) = (g.reaching.k4[1], g.reaching.k4[0]);
+    assert_ne!(fxt_ffi::controller::gains_fingerprint(&swapped), base);
+}

@@ -333,6 +333,33 @@ impl<const N: usize> NftsmSurface<N> {
         Ok(Self { gains, xi })
     }
 
+    /// Builds the surface from gains that already passed [`Self::new`] and the `H₁ᵢ`, `H₂ᵢ`
+    /// (after (14)) that [`Self::h1_h2`] returned for them, without checking or deriving
+    /// anything (for callers that validate once and rebuild often, such as the C ABI).
+    ///
+    /// With other gains or constants the surface is still memory-safe, but its values are
+    /// not the paper's (14) and may be non-finite.
+    pub fn from_validated(gains: NftsmGains<N>, h1: [f64; N], h2: [f64; N]) -> Self {
+        let xi = core::array::from_fn(|i| Xi {
+            g1: gains.g1[i],
+            g2: gains.g2[i],
+            big_b1: gains.big_b1[i],
+            omega_e: gains.omega_e[i],
+            h1: h1[i],
+            h2: h2[i],
+        });
+        Self { gains, xi }
+    }
+
+    /// `(H₁, H₂)` of (14), one value per coordinate (the derived constants
+    /// [`Self::from_validated`] takes).
+    pub fn h1_h2(&self) -> ([f64; N], [f64; N]) {
+        (
+            core::array::from_fn(|i| self.xi[i].h1),
+            core::array::from_fn(|i| self.xi[i].h2),
+        )
+    }
+
     /// The gains.
     pub fn gains(&self) -> &NftsmGains<N> {
         &self.gains
@@ -462,6 +489,19 @@ mod tests {
 
     fn table2_xi() -> Xi {
         Xi::new(0.7, 1.3, 0.3, 0.05)
+    }
+
+    #[test]
+    fn from_validated_with_its_own_h1_h2_is_the_checked_surface() {
+        let g = NftsmGains {
+            g1: [0.7, 0.6, 0.9],
+            omega_e: [0.05, 0.2, 1.0],
+            ..NftsmGains::paper_table2()
+        };
+        let checked = NftsmSurface::new(g).expect("defined gains");
+        let (h1, h2) = checked.h1_h2();
+        assert_eq!(NftsmSurface::from_validated(g, h1, h2), checked);
+        assert_ne!(NftsmSurface::from_validated(g, h2, h1), checked);
     }
 
     /// Relative mismatch of value and slope of the two branches at exactly `±ω_e`.

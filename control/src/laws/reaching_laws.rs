@@ -131,6 +131,13 @@ impl<const N: usize> ArctanReachingLaw<N> {
         Ok(Self { gains })
     }
 
+    /// Builds the law from gains that already passed [`Self::new`], without checking them
+    /// again (for callers that validate once and rebuild often, such as the C ABI). With
+    /// other gains the law is still memory-safe, but its rate may be non-finite.
+    pub fn from_validated(gains: ArctanReachingGains<N>) -> Self {
+        Self { gains }
+    }
+
     /// The gains.
     pub fn gains(&self) -> &ArctanReachingGains<N> {
         &self.gains
@@ -226,6 +233,13 @@ impl<const N: usize> ReachingLaw<N> for DoublePowerReachingLaw<N> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn from_validated_is_the_checked_law() {
+        let g = ArctanReachingGains::paper_table2();
+        let checked = ArctanReachingLaw::new(g).expect("Table 2 is defined");
+        assert_eq!(ArctanReachingLaw::from_validated(g), checked);
+    }
 
     #[test]
     fn p_identity_and_large_s() {

@@ -190,14 +190,21 @@ impl<const N: usize> Fasmdob<N> {
     /// `T̂(0) = χ̂(0) = 0`. Fails only on gains that make it undefined.
     pub fn new(gains: FasmdobGains<N>) -> Result<Self, GainError> {
         gains.check_defined()?;
-        Ok(Self {
+        Ok(Self::from_validated(gains))
+    }
+
+    /// [`Self::new`] for gains that already passed it, without checking them again (for
+    /// callers that validate once and rebuild often, such as the C ABI). With other gains
+    /// the observer is still memory-safe, but its estimates may be non-finite.
+    pub fn from_validated(gains: FasmdobGains<N>) -> Self {
+        Self {
             gains,
             surface: ObserverSurface::Derivative,
             adaptation: Adaptation::Adaptive,
             acceleration: AccelerationSource::Plant,
             t_hat0: [0.0; N],
             chi_hat0: [0.0; N],
-        })
+        }
     }
 
     /// FASMDOB "without adaptive gain" (Fig. 7): `χ̂ ≡ chi`.
