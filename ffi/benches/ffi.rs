@@ -83,6 +83,22 @@ fn bench(c: &mut Criterion) {
         let mm = fxt_control::Measurement { t: 0.0, q, qd };
         b.iter(|| rust.torque(black_box(&mm), black_box(&r), black_box(&x)))
     });
+    c.bench_function(
+        "controller_torque rust (the C ABI's nominal model: Shared, a StageCache per call)",
+        |b| {
+            use fxt_control::Controller;
+            let mm = fxt_control::Measurement { t: 0.0, q, qd };
+            let (law, observer) = (*rust.law(), *rust.observer());
+            b.iter(|| {
+                let cache = fxt_control::StageCache::new();
+                let nominal =
+                    fxt_control::Scaled::new(fxt_control::Shared::new(model, &cache), 0.8)
+                        .expect("f > 0");
+                let shared = fxt_control::ObserverBasedController::new(nominal, law, observer);
+                shared.torque(black_box(&mm), black_box(&r), black_box(&x))
+            })
+        },
+    );
     c.bench_function("gains_check c_abi (validation, once per init)", |b| {
         b.iter(|| unsafe { m::fxt_paper_robot_gains_check(black_box(&gains)) })
     });

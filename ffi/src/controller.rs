@@ -18,7 +18,7 @@
 //! `Specialized` model scaled by `f`, evaluated once per state through a [`StageCache`] on
 //! the stack, exactly as `verify simulate` builds it.
 
-use crate::io::{non_null, read_finite, read_struct, write};
+use crate::io::{non_null, read_finite, read_struct, with_struct, write};
 use crate::status::Status;
 use fxt_control::{
     ArctanReachingGains, ArctanReachingLaw, Controller, ControllerState, Fasmdob, FasmdobGains,
@@ -199,6 +199,7 @@ impl Fingerprint {
 
 /// The fingerprint of the bits of `gains` (`dof`, `reserved` and every gain, in the
 /// struct's order) that `_controller_init` stores with the validated gains.
+#[inline(always)]
 pub fn gains_fingerprint<const N: usize>(gains: &CGains<N>) -> u64 {
     let mut f = Fingerprint {
         sum: 0x9e37_79b9_7f4a_7c15,
@@ -258,6 +259,7 @@ impl<const N: usize> CGains<N> {
 
     /// [`Self::build`] for gains that passed it and the constants it derived, without
     /// checking or deriving again.
+    #[inline(always)]
     fn build_validated(&self, d: &Derived<N>) -> (Law<N>, Fasmdob<N>) {
         let law = SlidingModeLaw::new(
             NftsmSurface::from_validated(self.surface.to_rust(), d.h1, d.h2),
@@ -272,6 +274,7 @@ impl<const N: usize> CGains<N> {
 impl<const N: usize, const L: usize> CController<N, L> {
     /// The law and observer of the gains: from the stored derived constants when the gains
     /// still have the fingerprint stored at validation, else validated again.
+    #[inline(always)]
     fn law_and_observer(&self) -> Result<(Law<N>, Fasmdob<N>), Status> {
         if gains_fingerprint(&self.gains) == self.gains_fingerprint {
             let derived = Derived {
@@ -359,6 +362,7 @@ type Ctrl<'c, G, const N: usize> = ObserverBasedController<
 /// The controller of `c` (nominal model `f·Specialized` evaluated through `cache`) and
 /// its state, after checking the tag, the gains (see [`CController::law_and_observer`])
 /// and the state.
+#[inline(always)]
 fn build<'c, G: GeneratedModel<N>, const N: usize, const L: usize>(
     c: &CController<N, L>,
     tag: u64,
@@ -444,11 +448,16 @@ pub unsafe fn controller_torque<G: GeneratedModel<N>, const N: usize, const L: u
 ) -> Result<(), Status> {
     non_null(tau_out)?;
     // SAFETY: forwarded from the caller.
-    let (c, m, r) = unsafe { (read_struct(c)?, read_struct(m)?, read_struct(r)?) };
+    let (m, r) = unsafe { (read_struct(m)?, read_struct(r)?) };
     let (m, r) = (m.measurement()?, r.reference()?);
     let cache = StageCache::new();
-    let (ctrl, x) = build::<G, N, L>(&c, tag, &cache)?;
-    let tau = ctrl.torque(&m, &r, &x).map_err(control_error)?;
+    // SAFETY: forwarded from the caller.
+    let tau = unsafe {
+        with_struct(c, |c| {
+            let (ctrl, x) = build::<G, N, L>(c, tag, &cache)?;
+            ctrl.torque(&m, &r, &x).map_err(control_error)
+        })?
+    }?;
     // SAFETY: non-NULL, N writable doubles (caller's contract).
     unsafe { write(tau_out, &tau) };
     Ok(())
@@ -468,20 +477,17 @@ pub unsafe fn controller_derivative<G: GeneratedModel<N>, const N: usize, const 
 ) -> Result<(), Status> {
     non_null(dx_out)?;
     // SAFETY: forwarded from the caller.
-    let (c, m, r, tau) = unsafe {
-        (
-            read_struct(c)?,
-            read_struct(m)?,
-            read_struct(r)?,
-            read_finite::<N>(tau)?,
-        )
-    };
+    let (m, r, tau) = unsafe { (read_struct(m)?, read_struct(r)?, read_finite::<N>(tau)?) };
     let (qdd, m, r) = (m.acceleration()?, m.measurement()?, r.reference()?);
     let cache = StageCache::new();
-    let (ctrl, x) = build::<G, N, L>(&c, tag, &cache)?;
-    let dx = ctrl
-        .state_derivative(&m, &r, &x, &tau, &qdd)
-        .map_err(control_error)?;
+    // SAFETY: forwarded from the caller.
+    let dx = unsafe {
+        with_struct(c, |c| {
+            let (ctrl, x) = build::<G, N, L>(c, tag, &cache)?;
+            ctrl.state_derivative(&m, &r, &x, &tau, &qdd)
+                .map_err(control_error)
+        })?
+    }?;
     // SAFETY: non-NULL, L writable doubles (caller's contract).
     unsafe { write(dx_out, &from_state::<N, L>(&dx)) };
     Ok(())

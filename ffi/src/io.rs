@@ -43,6 +43,27 @@ pub unsafe fn read_struct<T: Copy>(p: *const T) -> Result<T, Status> {
     Ok(unsafe { core::ptr::read_unaligned(p) })
 }
 
+/// `f` of the `T` at `p` (NULL → [`Status::NullPointer`]): borrowed in place when `p` is
+/// aligned for `T` (no copy of a large struct), else read into a local copy first.
+///
+/// # Safety
+/// `p` is NULL or points to a readable, initialised `T` that nothing writes during the
+/// call (the threading rule of the header).
+#[inline]
+pub unsafe fn with_struct<T: Copy, R>(p: *const T, f: impl FnOnce(&T) -> R) -> Result<R, Status> {
+    if p.is_null() {
+        return Err(Status::NullPointer);
+    }
+    if p.is_aligned() {
+        // SAFETY: non-NULL, aligned, and a readable initialised T not written meanwhile
+        // (caller's contract).
+        Ok(f(unsafe { &*p }))
+    } else {
+        // SAFETY: the caller guarantees a readable T; unaligned reads are allowed.
+        Ok(f(&unsafe { core::ptr::read_unaligned(p) }))
+    }
+}
+
 /// `Err(NullPointer)` if `p` is NULL: output pointers are checked before any work.
 #[inline]
 pub fn non_null<T>(p: *mut T) -> Result<(), Status> {
