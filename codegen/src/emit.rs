@@ -691,6 +691,14 @@ pub fn emit_module(model: &Model, derived: &Derived, opts: &EmitOptions) -> Resu
     }
     all_roots.extend(leaf_jacobian_entries(pd));
     let dnodes = derived_nodes(pd, &all_roots);
+    crate::params_guard::check_urdf_params(model, pd, &dnodes)?;
+    let ranges: Vec<TokenStream> = crate::params_guard::param_ranges(model)
+        .into_iter()
+        .map(|(lo, hi)| {
+            let (lo, hi) = (lit_f64(lo), lit_f64(hi));
+            quote!((#lo, #hi))
+        })
+        .collect();
     let dmap: HashMap<Id, usize> = dnodes.iter().enumerate().map(|(k, &id)| (id, k)).collect();
     let nd = dnodes.len();
     let nd_lit = Literal::usize_unsuffixed(nd);
@@ -817,6 +825,14 @@ pub fn emit_module(model: &Model, derived: &Derived, opts: &EmitOptions) -> Resu
                 pub const URDF: Params = Params { #( #fields: #values, )* };
                 /// Field names, in [`Params::to_array`] order.
                 pub const FIELD_NAMES: [&str; PARAM_COUNT] = [#(#field_names),*];
+                /// `(min, max)` of each field, in [`Params::to_array`] order: masses
+                /// `[0, 1e7]` kg, inertia components `±1e15` kg·m², lengths `±1e4` m.
+                pub const RANGES: [(f64, f64); PARAM_COUNT] = [#(#ranges),*];
+
+                /// Every field finite and within [`Params::RANGES`].
+                pub fn check(&self) -> Result<(), #runtime::ParamsError> {
+                    #runtime::params::check_values(&self.to_array(), &Self::FIELD_NAMES, &Self::RANGES)
+                }
 
                 /// All fields as an array, in declaration order.
                 pub fn to_array(&self) -> [f64; PARAM_COUNT] {
@@ -854,10 +870,15 @@ pub fn emit_module(model: &Model, derived: &Derived, opts: &EmitOptions) -> Resu
 
             impl Model {
                 #new_doc
-                pub fn new(params: Params) -> Self {
+                /// An error if a parameter is not finite or outside [`Params::RANGES`], or
+                /// the parameters make a subexpression non-finite.
+                pub fn new(params: Params) -> Result<Self, #runtime::ParamsError> {
+                    params.check()?;
                     let p = &params.to_array();
                     #(#dstmts)*
-                    Model { params, derived: [#(#douts),*] }
+                    let derived = [#(#douts),*];
+                    #runtime::params::check_derived(&derived)?;
+                    Ok(Model { params, derived })
                 }
 
                 /// The parameters this model was built with.
@@ -871,7 +892,7 @@ pub fn emit_module(model: &Model, derived: &Derived, opts: &EmitOptions) -> Resu
 
             impl Default for Model {
                 fn default() -> Self {
-                    Self::new(Params::URDF)
+                    Self::new(Params::URDF).expect("fxt-codegen checked the URDF's parameters")
                 }
             }
 
@@ -913,9 +934,12 @@ pub fn emit_module(model: &Model, derived: &Derived, opts: &EmitOptions) -> Resu
                 const URDF_PARAMS: &'static [f64] = &[#(#values),*];
                 type Specialized = Specialized;
                 type Parametric = Model;
-                fn parametric(values: &[f64], inertia_scale: f64) -> Option<Model> {
-                    let a: [f64; PARAM_COUNT] = values.try_into().ok()?;
-                    Some(Model::new(Params::from_array(a).with_inertia_scaled(inertia_scale)))
+                fn parametric(values: &[f64], inertia_scale: f64) -> Result<Model, #runtime::ParamsError> {
+                    let a: [f64; PARAM_COUNT] = values.try_into().map_err(|_| #runtime::ParamsError::Count {
+                        expected: PARAM_COUNT,
+                        found: values.len(),
+                    })?;
+                    Model::new(Params::from_array(a).with_inertia_scaled(inertia_scale))
                 }
             }
         }

@@ -16,7 +16,9 @@
 //! Pipeline: [`model::load`] (parse + validate) → [`derive::derive`] (symbolic
 //! derivation on a hash-consed [`expr::Graph`], optional exact Fourier simplification in
 //! [`trig`]) → [`emit`] (syn/quote syntax trees, formatted by prettyplease);
-//! [`builder::generate_source`] runs the last two for one model, as [`Builder`] does.
+//! [`builder::generate_source`] runs the last two for one model, as [`Builder`] does,
+//! after [`numeric::check`] (the derived dynamics finite and well conditioned at sampled
+//! states).
 
 pub mod builder;
 pub mod derive;
@@ -25,6 +27,8 @@ pub mod error;
 pub mod expr;
 pub mod linalg;
 pub mod model;
+pub mod numeric;
+mod params_guard;
 mod reroot;
 pub mod trig;
 

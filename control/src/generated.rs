@@ -68,7 +68,11 @@ pub trait GeneratedModel<const N: usize>: 'static {
     }
     /// The parametrised model with the URDF numbers `values` (in [`Self::PARAM_NAMES`]
     /// order) and every mass and inertia multiplied by `inertia_scale` (the paper's
-    /// nominal model `H₀ = 0.8H` is `inertia_scale = 0.8`). `None` if `values` does not
-    /// have one entry per parameter.
-    fn parametric(values: &[f64], inertia_scale: f64) -> Option<Self::Parametric>;
+    /// nominal model `H₀ = 0.8H` is `inertia_scale = 0.8`). An error if `values` does not
+    /// have one entry per parameter, or a value (after scaling) is not finite or outside
+    /// its range ([`crate::params`]).
+    fn parametric(
+        values: &[f64],
+        inertia_scale: f64,
+    ) -> Result<Self::Parametric, crate::ParamsError>;
 }

@@ -52,6 +52,7 @@ pub mod cpu;
 pub mod dynamics;
 pub mod generated;
 pub mod math;
+pub mod params;
 
 pub mod accel;
 pub mod composed;
@@ -89,6 +90,7 @@ pub use law::{ReachingLaw, SlidingModeLaw, SlidingSurface, TrackingLaw};
 pub use nftsm::{NftsmGains, NftsmSurface};
 pub use nominal::Scaled;
 pub use observer::{DisturbanceObserver, NoObserver, ObserverInput};
+pub use params::ParamsError;
 pub use reaching::{
     ArctanReachingGains, ArctanReachingLaw, DoublePowerReachingGains, DoublePowerReachingLaw,
 };

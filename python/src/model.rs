@@ -189,13 +189,8 @@ fn build<G: GeneratedModel<N>, const N: usize>(
     let inner: Box<dyn Erased> = if specialized {
         Box::new(Variant::<_, N>(G::specialized()))
     } else {
-        let m = G::parametric(&values, 1.0).ok_or_else(|| {
-            PyRuntimeError::new_err(format!(
-                "internal error in fxt: model {} rejected its own {} parameters",
-                G::NAME,
-                values.len()
-            ))
-        })?;
+        let m = G::parametric(&values, 1.0)
+            .map_err(|e| value_error(format!("params of model {}: {e}", G::NAME)))?;
         Box::new(Variant::<_, N>(m))
     };
     Ok(Built {

@@ -209,7 +209,7 @@ fn parametric_model_follows_changed_parameters() {
     let r = fxt_verify::reference::ReferenceModel::from_urdf_str(&text, FF_ACTUATED).unwrap();
     check_against_reference::<_, { m::DOF }>(
         "paper_robot/changed params",
-        &m::Model::new(p),
+        &m::Model::new(p).unwrap(),
         &r,
         SAMPLES,
         TOL,
@@ -217,7 +217,7 @@ fn parametric_model_follows_changed_parameters() {
     // ... and it is not the default model any more.
     use fxt_control::Dynamics;
     let h0 = m::Specialized.mass_matrix(&[0.0; 3]);
-    let h1 = m::Model::new(p).mass_matrix(&[0.0; 3]);
+    let h1 = m::Model::new(p).unwrap().mass_matrix(&[0.0; 3]);
     assert!((h0[0][0] - h1[0][0]).abs() > 0.1);
 }
 
@@ -226,7 +226,7 @@ fn nominal_model_scales_inertia_exactly() {
     // The paper's nominal model H0 = 0.8 H, C0 = 0.8 C.
     use fxt_control::Dynamics;
     use fxt_generated::paper_robot as m;
-    let nominal = m::Model::new(m::Params::default().with_inertia_scaled(0.8));
+    let nominal = m::Model::new(m::Params::default().with_inertia_scaled(0.8)).unwrap();
     for (q, qd) in fxt_verify::timing::sample_states::<3>(10, 7) {
         let (h, c) = m::Specialized.mass_and_coriolis(&q, &qd);
         let (h0, c0) = nominal.mass_and_coriolis(&q, &qd);

@@ -253,7 +253,7 @@ fn singular_nominal_and_plant_inertia_are_reported() {
         ..SimConfig::default()
     };
     // Nominal model not positive definite: the observer's H0⁻¹ fails in the controller.
-    let nominal = Model::new(bad.with_inertia_scaled(0.8));
+    let nominal = Model::new(bad.with_inertia_scaled(0.8)).unwrap();
     let ctrl = fasmdob_nftsmc(nominal.clone(), &PaperGains::paper_table2()).unwrap();
     let cl = ClosedLoop {
         plant: &Specialized,
@@ -276,7 +276,7 @@ fn singular_nominal_and_plant_inertia_are_reported() {
     assert_eq!(e.time(), Some(0.0));
     assert!(e.to_string().contains("not positive definite"), "{e}");
     // Plant not positive definite.
-    let plant = Model::new(bad);
+    let plant = Model::new(bad).unwrap();
     let nominal = Scaled::new(Specialized, 0.8).unwrap();
     let ctrl = fasmdob_nftsmc(nominal, &PaperGains::paper_table2()).unwrap();
     let cl = ClosedLoop {
@@ -293,8 +293,8 @@ fn singular_nominal_and_plant_inertia_are_reported() {
 /// `T = H₀⁻¹(d − ΔH q̈ − ΔC q̇)` (7) from the matrices, against the simulator's `T`.
 #[test]
 fn lumped_disturbance_matches_definition() {
-    let plant = Model::new(Params::default());
-    let nominal = Model::new(Params::default().with_inertia_scaled(0.8));
+    let plant = Model::new(Params::default()).unwrap();
+    let nominal = Model::new(Params::default().with_inertia_scaled(0.8)).unwrap();
     let ctrl = fasmdob_nftsmc(nominal.clone(), &PaperGains::paper_table2()).unwrap();
     let reference = paper::reference;
     let disturbance = paper::external_disturbance;

@@ -3,10 +3,13 @@
 //! - `codegen show <manifest>`: the closed form of H and C in readable math.
 //! - `codegen emit <manifest>`: the generated Rust source.
 //! - `codegen eval <manifest> --q … --qd … [--json]`: H, C (and g) evaluated straight
-//!   from the symbolic form, without compiling anything.
+//!   from the symbolic form, without compiling anything. The model passes the numeric
+//!   check of generation first ([`fxt_codegen::numeric::check`], exit status 1 if not);
+//!   a value that is not finite at the given state is an error with exit status 2,
+//!   never `inf`, `NaN` or a JSON `null`.
 
 use clap::{Parser, Subcommand};
-use fxt_codegen::{derive, emit, expr, model, trig};
+use fxt_codegen::{derive, emit, expr, model, numeric, trig};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -44,9 +47,61 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");
-            ExitCode::FAILURE
+            if e.is::<NonFinite>() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::FAILURE
+            }
         }
     }
+}
+
+/// `codegen eval` computed a value that is not finite (exit status 2): nothing is printed
+/// but this message, which names the model, the state and the entry.
+#[derive(Debug, thiserror::Error)]
+#[error("model {model}: {entry} = {value} at q = {q:?}, q̇ = {qd:?} is not finite (the state is outside what double precision can evaluate for this model)")]
+struct NonFinite {
+    model: String,
+    entry: String,
+    value: f64,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+}
+
+/// The first non-finite entry of `H`, `C` or `g` at `(q, qd)`, as an error.
+fn check_finite(
+    model: &str,
+    e: &numeric::Evaluated,
+    n: usize,
+    q: &[f64],
+    qd: &[f64],
+) -> Result<(), NonFinite> {
+    let matrices = [("H", &e.mass), ("C", &e.coriolis)];
+    let entries = matrices
+        .iter()
+        .flat_map(|(name, m)| {
+            m.iter()
+                .enumerate()
+                .map(move |(k, &x)| (format!("{name}[{}][{}]", k / n, k % n), x))
+        })
+        .chain(
+            e.gravity
+                .iter()
+                .enumerate()
+                .map(|(i, &x)| (format!("g[{i}]"), x)),
+        );
+    for (entry, value) in entries {
+        if !value.is_finite() {
+            return Err(NonFinite {
+                model: model.to_string(),
+                entry,
+                value,
+                q: q.to_vec(),
+                qd: qd.to_vec(),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// Write to stdout; a closed pipe (`codegen show … | head`) ends output quietly instead
@@ -91,22 +146,13 @@ fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
         } => {
             let m = model::load(&manifest)?;
             let d = derive::derive(&m, derive::Mode::Specialized)?;
+            numeric::check(&m, &d)?;
             let n = d.dof;
             let q = vector("q", q, n)?;
             let qd = vector("qd", qd, n)?;
-            let zeros = vec![0.0; n];
-            let env = expr::Env {
-                params: &[],
-                q: &q,
-                qd: &qd,
-                qdd: &zeros,
-                tau: &zeros,
-            };
-            let h: Vec<expr::Id> = d.mass.iter().flatten().copied().collect();
-            let c: Vec<expr::Id> = d.coriolis.iter().flatten().copied().collect();
-            let hv = d.graph.evaluate(&h, &env);
-            let cv = d.graph.evaluate(&c, &env);
-            let gv = d.graph.evaluate(&d.gravity, &env);
+            let e = numeric::evaluate(&m, &d, &q, &qd);
+            check_finite(&m.name, &e, n, &q, &qd)?;
+            let (hv, cv, gv) = (e.mass, e.coriolis, e.gravity);
             let rows = |v: &[f64]| -> Vec<Vec<f64>> { v.chunks(n).map(|r| r.to_vec()).collect() };
             let names = m.coordinate_names();
             if json {

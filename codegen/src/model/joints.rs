@@ -2,7 +2,7 @@
 //! its motion (revolute, prismatic, or fixed and merged), its unit axis and its `<limit>`.
 
 use super::params::{ParamTable, Rotations};
-use super::validate::{self, model_error};
+use super::validate::{self, model_error, MAX_ANGLE, MAX_LENGTH};
 use super::{names::sanitize, JointKind, JointLimits, ParamId};
 use crate::error::Result;
 use crate::linalg::{self, Mat3, Vec3};
@@ -28,8 +28,9 @@ pub(super) fn origin(
     rotations: &mut Rotations,
 ) -> Result<Origin> {
     let el = element(j);
-    validate::finite(path, &el, "<origin xyz>", &j.origin.xyz.0)?;
-    validate::finite(path, &el, "<origin rpy>", &j.origin.rpy.0)?;
+    let (xyz, rpy) = (&j.origin.xyz.0, &j.origin.rpy.0);
+    validate::in_range(path, &el, "<origin xyz>", xyz, MAX_LENGTH, "length (m)")?;
+    validate::in_range(path, &el, "<origin rpy>", rpy, MAX_ANGLE, "angle (rad)")?;
     let rotation = rotations.rpy(format!("{el} <origin rpy>"), &j.origin.rpy.0);
     let field = sanitize(&j.name);
     let xyz = [0, 1, 2].map(|k| {
@@ -64,13 +65,19 @@ pub(super) fn motion(path: &Path, j: &urdf_rs::Joint) -> Result<Option<JointKind
     ))
 }
 
-/// `<axis xyz>` normalised; a zero vector is an error.
+/// `<axis xyz>` normalised; a zero vector is an error. Components so large that the
+/// norm overflows (`1e200`) are first scaled by the largest.
 pub(super) fn unit_axis(path: &Path, j: &urdf_rs::Joint) -> Result<Vec3> {
     let el = element(j);
     validate::finite(path, &el, "<axis xyz>", &j.axis.xyz.0)?;
-    let a = j.axis.xyz.0;
+    let mut a = j.axis.xyz.0;
+    if !linalg::norm(&a).is_finite() {
+        let largest = a.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        a = a.map(|x| x / largest);
+    }
     let n = linalg::norm(&a);
     if n < 1e-12 {
+        let a = j.axis.xyz.0;
         return Err(model_error(
             path,
             el,

@@ -2,7 +2,7 @@
 //! turned into parameters (mass, centre of mass, inertia components) when it does.
 
 use super::params::{ParamTable, Rotations};
-use super::validate::{self, model_error};
+use super::validate::{self, model_error, MAX_ANGLE, MAX_INERTIA, MAX_LENGTH};
 use super::{names::sanitize, Inertial};
 use crate::error::{Error, Result};
 use std::collections::HashSet;
@@ -93,12 +93,15 @@ pub(super) fn inertial(
     }
     let i = &link.inertial;
     let el = format!("{el} <inertial>");
-    validate::finite(path, &el, "<origin xyz>", &i.origin.xyz.0)?;
-    validate::finite(path, &el, "<origin rpy>", &i.origin.rpy.0)?;
+    let xyz = &i.origin.xyz.0;
+    validate::in_range(path, &el, "<origin xyz>", xyz, MAX_LENGTH, "length (m)")?;
+    let rpy = &i.origin.rpy.0;
+    validate::in_range(path, &el, "<origin rpy>", rpy, MAX_ANGLE, "angle (rad)")?;
     validate::finite(path, &el, "<mass value>", &[i.mass.value])?;
     let t = &i.inertia;
     let tensor = [t.ixx, t.ixy, t.ixz, t.iyy, t.iyz, t.izz];
-    validate::finite(path, &el, "<inertia>", &tensor)?;
+    let quantity = "moment of inertia (kg·m²)";
+    validate::in_range(path, &el, "<inertia>", &tensor, MAX_INERTIA, quantity)?;
     let mass = i.mass.value;
     validate::mass(path, name, mass, !needs_mass)?;
     validate::inertia_tensor(path, name, mass, &tensor)?;

@@ -81,6 +81,10 @@ fn base(file: &ManifestFile) -> Result<Base, String> {
             Some(g) if g.iter().any(|x| !x.is_finite()) => {
                 Err(format!("key `gravity`: value {g:?} is not finite"))
             }
+            Some(g) if g.iter().any(|x| x.abs() > super::validate::MAX_GRAVITY) => Err(format!(
+                "key `gravity`: value {g:?} is outside the range |component| ≤ {:e} m/s²",
+                super::validate::MAX_GRAVITY
+            )),
             g => Ok(Base::Fixed { gravity: g }),
         },
         (BaseKey::Fixed, Some(a), _) => Err(format!(

@@ -29,6 +29,7 @@ mod tree;
 mod validate;
 
 pub use names::{module_ident, sanitize};
+pub use validate::{MAX_ANGLE, MAX_GRAVITY, MAX_INERTIA, MAX_LENGTH, MAX_MASS};
 
 use crate::error::{Error, Result};
 use crate::linalg::{self, Mat3, Vec3};

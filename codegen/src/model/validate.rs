@@ -1,5 +1,11 @@
-//! Checks of the numbers a URDF gives: finite values, physical masses and inertia tensors.
-//! Each failure is an [`Error::Model`] naming the file, the element and the values.
+//! Checks of the numbers a URDF gives: finite values within the stated physical ranges,
+//! physical masses and inertia tensors. Each failure is an [`Error::Model`] naming the
+//! file, the element and the values.
+//!
+//! The ranges (docs/derivation.md, "Numeric ranges") keep every entry of `H`, `C` and `g`
+//! far from overflow for any model of a few dozen bodies: with lengths up to
+//! [`MAX_LENGTH`] and masses up to [`MAX_MASS`], `H` entries stay below ~10²⁰. Precision
+//! (an ill-conditioned `H`) is checked on the derived dynamics, in `crate::numeric`.
 
 use super::{Base, Model};
 use crate::error::{Error, Result};
@@ -19,6 +25,43 @@ pub(super) fn model_error(
     }
 }
 
+/// Largest magnitude of a length (joint origin or centre of mass component), m. The
+/// largest space manipulators are tens of metres long (Canadarm2: 17.6 m).
+pub const MAX_LENGTH: f64 = 1e4;
+/// Largest link mass, kg (the ISS is 4.2·10⁵ kg).
+pub const MAX_MASS: f64 = 1e7;
+/// Largest magnitude of an inertia component, kg·m²: a body of [`MAX_MASS`] spread over
+/// [`MAX_LENGTH`].
+pub const MAX_INERTIA: f64 = MAX_MASS * MAX_LENGTH * MAX_LENGTH;
+/// Largest magnitude of an `rpy` angle, rad: beyond it the spacing of doubles exceeds
+/// 10⁻¹³ rad and the angle no longer names an orientation precisely.
+pub const MAX_ANGLE: f64 = 1e3;
+/// Largest magnitude of a component of the manifest's `gravity`, m/s² (100 g).
+pub const MAX_GRAVITY: f64 = 1e3;
+
+/// Every value of `what` (of `element`) is finite and at most `max` in magnitude;
+/// `quantity` names what the range is for, in the message.
+pub(super) fn in_range(
+    path: &Path,
+    element: &str,
+    what: &str,
+    values: &[f64],
+    max: f64,
+    quantity: &str,
+) -> Result<()> {
+    finite(path, element, what, values)?;
+    match values.iter().find(|v| v.abs() > max) {
+        Some(v) => Err(model_error(
+            path,
+            element,
+            format!(
+                "{what} has the value {v:e}, outside the range of a {quantity} (|value| ≤ {max:e})"
+            ),
+        )),
+        None => Ok(()),
+    }
+}
+
 /// Every value of `what` (an attribute of `element`) is finite.
 pub(super) fn finite(path: &Path, element: &str, what: &str, values: &[f64]) -> Result<()> {
     match values.iter().find(|v| !v.is_finite()) {
@@ -34,6 +77,13 @@ pub(super) fn finite(path: &Path, element: &str, what: &str, values: &[f64]) -> 
 /// A link's `<mass value>`: positive, or (`massless_allowed`: links attached by a fixed
 /// joint or to a fixed base, which may be frames without mass) non-negative.
 pub(super) fn mass(path: &Path, link: &str, mass: f64, massless_allowed: bool) -> Result<()> {
+    if mass > MAX_MASS {
+        return Err(model_error(
+            path,
+            format!("link \"{link}\" <inertial>/<mass>"),
+            format!("value {mass:e} is outside the range of a link mass (≤ {MAX_MASS:e} kg)"),
+        ));
+    }
     if mass < 0.0 || (!massless_allowed && mass <= 0.0) {
         return Err(model_error(
             path,

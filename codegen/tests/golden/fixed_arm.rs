@@ -273,6 +273,70 @@ pub mod fixed_arm {
             "tool_iyz",
             "tool_izz",
         ];
+        /// `(min, max)` of each field, in [`Params::to_array`] order: masses
+        /// `[0, 1e7]` kg, inertia components `±1e15` kg·m², lengths `±1e4` m.
+        pub const RANGES: [(f64, f64); PARAM_COUNT] = [
+            ((-10000.0_f64), 10000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            (0.0_f64, 10000000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            (0.0_f64, 10000000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            (0.0_f64, 10000000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            (0.0_f64, 10000000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+        ];
+        /// Every field finite and within [`Params::RANGES`].
+        pub fn check(&self) -> Result<(), ::fxt_control::ParamsError> {
+            ::fxt_control::params::check_values(
+                &self.to_array(),
+                &Self::FIELD_NAMES,
+                &Self::RANGES,
+            )
+        }
         /// All fields as an array, in declaration order.
         pub fn to_array(&self) -> [f64; PARAM_COUNT] {
             [
@@ -437,7 +501,10 @@ pub mod fixed_arm {
     }
     impl Model {
         /// Precompute the parameter-only subexpressions. 260 operations.
-        pub fn new(params: Params) -> Self {
+        /// An error if a parameter is not finite or outside [`Params::RANGES`], or
+        /// the parameters make a subexpression non-finite.
+        pub fn new(params: Params) -> Result<Self, ::fxt_control::ParamsError> {
+            params.check()?;
             let p = &params.to_array();
             let x0 = p[29] + p[42];
             let x1 = p[0] + p[13];
@@ -560,85 +627,84 @@ pub mod fixed_arm {
             let x109 = -x27 - x37;
             let x110 = x63 - x86;
             let x111 = 2.0_f64 * x21 + 2.0_f64 * x34;
-            Model {
-                params,
-                derived: [
-                    p[26],
-                    x0,
-                    x17,
-                    x22,
-                    x24,
-                    x28,
-                    x30,
-                    x31,
-                    x20,
-                    x33,
-                    x36,
-                    x39,
-                    x44,
-                    x61,
-                    x62,
-                    x66,
-                    x67,
-                    p[0],
-                    x68,
-                    x70,
-                    x71,
-                    x72,
-                    x1,
-                    x74,
-                    x75,
-                    x76,
-                    x77,
-                    x78,
-                    x79,
-                    x80,
-                    p[27],
-                    x81,
-                    x82,
-                    x26,
-                    x83,
-                    x84,
-                    x87,
-                    x91,
-                    p[1],
-                    x92,
-                    x93,
-                    x94,
-                    p[22],
-                    x95,
-                    x43,
-                    x96,
-                    x97,
-                    x98,
-                    x99,
-                    x100,
-                    x23,
-                    x101,
-                    x29,
-                    x102,
-                    x103,
-                    x104,
-                    x105,
-                    x35,
-                    x38,
-                    x106,
-                    x107,
-                    x108,
-                    x109,
-                    x110,
-                    x111,
-                    p[13],
-                    p[14],
-                    x4,
-                    p[17],
-                    p[18],
-                    p[19],
-                    p[16],
-                    p[28],
-                    x41,
-                ],
-            }
+            let derived = [
+                p[26],
+                x0,
+                x17,
+                x22,
+                x24,
+                x28,
+                x30,
+                x31,
+                x20,
+                x33,
+                x36,
+                x39,
+                x44,
+                x61,
+                x62,
+                x66,
+                x67,
+                p[0],
+                x68,
+                x70,
+                x71,
+                x72,
+                x1,
+                x74,
+                x75,
+                x76,
+                x77,
+                x78,
+                x79,
+                x80,
+                p[27],
+                x81,
+                x82,
+                x26,
+                x83,
+                x84,
+                x87,
+                x91,
+                p[1],
+                x92,
+                x93,
+                x94,
+                p[22],
+                x95,
+                x43,
+                x96,
+                x97,
+                x98,
+                x99,
+                x100,
+                x23,
+                x101,
+                x29,
+                x102,
+                x103,
+                x104,
+                x105,
+                x35,
+                x38,
+                x106,
+                x107,
+                x108,
+                x109,
+                x110,
+                x111,
+                p[13],
+                p[14],
+                x4,
+                p[17],
+                p[18],
+                p[19],
+                p[16],
+                p[28],
+                x41,
+            ];
+            ::fxt_control::params::check_derived(&derived)?;
+            Ok(Model { params, derived })
         }
         /// The parameters this model was built with.
         pub fn params(&self) -> &Params {
@@ -647,7 +713,7 @@ pub mod fixed_arm {
     }
     impl Default for Model {
         fn default() -> Self {
-            Self::new(Params::URDF)
+            Self::new(Params::URDF).expect("fxt-codegen checked the URDF's parameters")
         }
     }
     impl Dynamics<DOF> for Model {
@@ -1408,9 +1474,17 @@ pub mod fixed_arm {
         ];
         type Specialized = Specialized;
         type Parametric = Model;
-        fn parametric(values: &[f64], inertia_scale: f64) -> Option<Model> {
-            let a: [f64; PARAM_COUNT] = values.try_into().ok()?;
-            Some(Model::new(Params::from_array(a).with_inertia_scaled(inertia_scale)))
+        fn parametric(
+            values: &[f64],
+            inertia_scale: f64,
+        ) -> Result<Model, ::fxt_control::ParamsError> {
+            let a: [f64; PARAM_COUNT] = values
+                .try_into()
+                .map_err(|_| ::fxt_control::ParamsError::Count {
+                    expected: PARAM_COUNT,
+                    found: values.len(),
+                })?;
+            Model::new(Params::from_array(a).with_inertia_scaled(inertia_scale))
         }
     }
 }

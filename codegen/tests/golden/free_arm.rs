@@ -203,6 +203,54 @@ pub mod free_arm {
             "fore_iyz",
             "fore_izz",
         ];
+        /// `(min, max)` of each field, in [`Params::to_array`] order: masses
+        /// `[0, 1e7]` kg, inertia components `±1e15` kg·m², lengths `±1e4` m.
+        pub const RANGES: [(f64, f64); PARAM_COUNT] = [
+            (0.0_f64, 10000000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            (0.0_f64, 10000000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            (0.0_f64, 10000000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+        ];
+        /// Every field finite and within [`Params::RANGES`].
+        pub fn check(&self) -> Result<(), ::fxt_control::ParamsError> {
+            ::fxt_control::params::check_values(
+                &self.to_array(),
+                &Self::FIELD_NAMES,
+                &Self::RANGES,
+            )
+        }
         /// All fields as an array, in declaration order.
         pub fn to_array(&self) -> [f64; PARAM_COUNT] {
             [
@@ -328,7 +376,10 @@ pub mod free_arm {
     }
     impl Model {
         /// Precompute the parameter-only subexpressions. 42 operations.
-        pub fn new(params: Params) -> Self {
+        /// An error if a parameter is not finite or outside [`Params::RANGES`], or
+        /// the parameters make a subexpression non-finite.
+        pub fn new(params: Params) -> Result<Self, ::fxt_control::ParamsError> {
+            params.check()?;
             let p = &params.to_array();
             let x0 = p[12] - p[3];
             let x1 = p[2] - p[11];
@@ -357,57 +408,56 @@ pub mod free_arm {
             let x24 = 0.33678572814629193_f64 * x22;
             let x25 = 0.33678572814629193_f64 * p[23];
             let x26 = -(0.9415813152972886_f64 * p[23]);
-            Model {
-                params,
-                derived: [
-                    x0,
-                    x1,
-                    p[0],
-                    p[4],
-                    x3,
-                    p[6],
-                    p[5],
-                    x4,
-                    p[27],
-                    p[28],
-                    p[29],
-                    p[25],
-                    p[26],
-                    x5,
-                    x6,
-                    p[24],
-                    x7,
-                    p[9],
-                    p[8],
-                    p[7],
-                    x8,
-                    p[30],
-                    p[31],
-                    p[32],
-                    p[33],
-                    p[34],
-                    p[35],
-                    p[23],
-                    x13,
-                    x14,
-                    x15,
-                    x16,
-                    x17,
-                    x18,
-                    x19,
-                    x21,
-                    x23,
-                    x24,
-                    x20,
-                    x2,
-                    p[13],
-                    p[12],
-                    p[11],
-                    p[10],
-                    x25,
-                    x26,
-                ],
-            }
+            let derived = [
+                x0,
+                x1,
+                p[0],
+                p[4],
+                x3,
+                p[6],
+                p[5],
+                x4,
+                p[27],
+                p[28],
+                p[29],
+                p[25],
+                p[26],
+                x5,
+                x6,
+                p[24],
+                x7,
+                p[9],
+                p[8],
+                p[7],
+                x8,
+                p[30],
+                p[31],
+                p[32],
+                p[33],
+                p[34],
+                p[35],
+                p[23],
+                x13,
+                x14,
+                x15,
+                x16,
+                x17,
+                x18,
+                x19,
+                x21,
+                x23,
+                x24,
+                x20,
+                x2,
+                p[13],
+                p[12],
+                p[11],
+                p[10],
+                x25,
+                x26,
+            ];
+            ::fxt_control::params::check_derived(&derived)?;
+            Ok(Model { params, derived })
         }
         /// The parameters this model was built with.
         pub fn params(&self) -> &Params {
@@ -683,7 +733,7 @@ pub mod free_arm {
     }
     impl Default for Model {
         fn default() -> Self {
-            Self::new(Params::URDF)
+            Self::new(Params::URDF).expect("fxt-codegen checked the URDF's parameters")
         }
     }
     impl Dynamics<DOF> for Model {
@@ -3836,9 +3886,17 @@ pub mod free_arm {
         ];
         type Specialized = Specialized;
         type Parametric = Model;
-        fn parametric(values: &[f64], inertia_scale: f64) -> Option<Model> {
-            let a: [f64; PARAM_COUNT] = values.try_into().ok()?;
-            Some(Model::new(Params::from_array(a).with_inertia_scaled(inertia_scale)))
+        fn parametric(
+            values: &[f64],
+            inertia_scale: f64,
+        ) -> Result<Model, ::fxt_control::ParamsError> {
+            let a: [f64; PARAM_COUNT] = values
+                .try_into()
+                .map_err(|_| ::fxt_control::ParamsError::Count {
+                    expected: PARAM_COUNT,
+                    found: values.len(),
+                })?;
+            Model::new(Params::from_array(a).with_inertia_scaled(inertia_scale))
         }
     }
 }

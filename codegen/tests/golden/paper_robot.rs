@@ -209,6 +209,54 @@ pub mod paper_robot {
             "link2_iyz",
             "link2_izz",
         ];
+        /// `(min, max)` of each field, in [`Params::to_array`] order: masses
+        /// `[0, 1e7]` kg, inertia components `±1e15` kg·m², lengths `±1e4` m.
+        pub const RANGES: [(f64, f64); PARAM_COUNT] = [
+            (0.0_f64, 10000000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            (0.0_f64, 10000000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            (0.0_f64, 10000000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-10000.0_f64), 10000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+            ((-1000000000000000.0_f64), 1000000000000000.0_f64),
+        ];
+        /// Every field finite and within [`Params::RANGES`].
+        pub fn check(&self) -> Result<(), ::fxt_control::ParamsError> {
+            ::fxt_control::params::check_values(
+                &self.to_array(),
+                &Self::FIELD_NAMES,
+                &Self::RANGES,
+            )
+        }
         /// All fields as an array, in declaration order.
         pub fn to_array(&self) -> [f64; PARAM_COUNT] {
             [
@@ -334,7 +382,10 @@ pub mod paper_robot {
     }
     impl Model {
         /// Precompute the parameter-only subexpressions. 608 operations.
-        pub fn new(params: Params) -> Self {
+        /// An error if a parameter is not finite or outside [`Params::RANGES`], or
+        /// the parameters make a subexpression non-finite.
+        pub fn new(params: Params) -> Result<Self, ::fxt_control::ParamsError> {
+            params.check()?;
             let p = &params.to_array();
             let x0 = p[13] + p[26];
             let x1 = 1.0_f64 / (p[0] + x0);
@@ -539,50 +590,49 @@ pub mod paper_robot {
             let x175 = x151 + x149 + x165 + x164 + x162 + x163;
             let x176 = x157 + x155 + x168 + x167 + x118 + x121;
             let x177 = -x131;
-            Model {
-                params,
-                derived: [
-                    x16,
-                    x57,
-                    x64,
-                    x83,
-                    x100,
-                    x117,
-                    x130,
-                    x137,
-                    x142,
-                    x147,
-                    x152,
-                    x158,
-                    x159,
-                    x160,
-                    x161,
-                    x166,
-                    x169,
-                    x170,
-                    x171,
-                    x172,
-                    x173,
-                    x174,
-                    x175,
-                    x176,
-                    p[14],
-                    p[15],
-                    p[11],
-                    p[13],
-                    p[23],
-                    p[24],
-                    p[27],
-                    p[28],
-                    p[26],
-                    x28,
-                    x1,
-                    x134,
-                    p[10],
-                    x17,
-                    x177,
-                ],
-            }
+            let derived = [
+                x16,
+                x57,
+                x64,
+                x83,
+                x100,
+                x117,
+                x130,
+                x137,
+                x142,
+                x147,
+                x152,
+                x158,
+                x159,
+                x160,
+                x161,
+                x166,
+                x169,
+                x170,
+                x171,
+                x172,
+                x173,
+                x174,
+                x175,
+                x176,
+                p[14],
+                p[15],
+                p[11],
+                p[13],
+                p[23],
+                p[24],
+                p[27],
+                p[28],
+                p[26],
+                x28,
+                x1,
+                x134,
+                p[10],
+                x17,
+                x177,
+            ];
+            ::fxt_control::params::check_derived(&derived)?;
+            Ok(Model { params, derived })
         }
         /// The parameters this model was built with.
         pub fn params(&self) -> &Params {
@@ -618,7 +668,7 @@ pub mod paper_robot {
     }
     impl Default for Model {
         fn default() -> Self {
-            Self::new(Params::URDF)
+            Self::new(Params::URDF).expect("fxt-codegen checked the URDF's parameters")
         }
     }
     impl Dynamics<DOF> for Model {
@@ -1250,9 +1300,17 @@ pub mod paper_robot {
         ];
         type Specialized = Specialized;
         type Parametric = Model;
-        fn parametric(values: &[f64], inertia_scale: f64) -> Option<Model> {
-            let a: [f64; PARAM_COUNT] = values.try_into().ok()?;
-            Some(Model::new(Params::from_array(a).with_inertia_scaled(inertia_scale)))
+        fn parametric(
+            values: &[f64],
+            inertia_scale: f64,
+        ) -> Result<Model, ::fxt_control::ParamsError> {
+            let a: [f64; PARAM_COUNT] = values
+                .try_into()
+                .map_err(|_| ::fxt_control::ParamsError::Count {
+                    expected: PARAM_COUNT,
+                    found: values.len(),
+                })?;
+            Model::new(Params::from_array(a).with_inertia_scaled(inertia_scale))
         }
     }
 }

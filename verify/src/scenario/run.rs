@@ -233,16 +233,24 @@ impl<const N: usize> Experiment<N> {
             let nominal = Scaled::new(Shared::new(G::specialized(), &cache), f).map_err(ge)?;
             env.dispatch(&plant, &nominal)
         } else {
-            let model = |v: &Option<Vec<f64>>, k: f64| {
-                G::parametric(v.as_deref().unwrap_or(G::URDF_PARAMS), k)
-                    .expect("one value per parameter")
+            let model = |v: &Option<Vec<f64>>, k: f64, section: &str| {
+                G::parametric(v.as_deref().unwrap_or(G::URDF_PARAMS), k).map_err(|e| {
+                    let field = format!("uncertainty.{section}");
+                    RunError::from(ScenarioError::invalid(&self.file, field, k, e.to_string()))
+                })
             };
             // Different parameters: one cache each (the controller's inverse dynamics and
             // the observer's nominal acceleration still share theirs).
             let (plant_cache, nominal_cache) = (StageCache::new(), StageCache::new());
             env.dispatch(
-                &Shared::new(model(&self.plant_params, 1.0), &plant_cache),
-                &Shared::new(model(&self.nominal_params, f), &nominal_cache),
+                &Shared::new(
+                    model(&self.plant_params, 1.0, "plant_params")?,
+                    &plant_cache,
+                ),
+                &Shared::new(
+                    model(&self.nominal_params, f, "nominal_params")?,
+                    &nominal_cache,
+                ),
             )
         }
     }
