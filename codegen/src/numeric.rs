@@ -116,7 +116,7 @@ pub fn check_state(model: &Model, dynamics: &Dynamics, q: &[f64], qd: &[f64]) ->
         .max_by(|&a, &b| vectors[a * n].abs().total_cmp(&vectors[b * n].abs()))
         .unwrap_or(0);
     let condition = hi / lo;
-    if lo <= 0.0 || !(condition <= MAX_CONDITION) {
+    if lo <= 0.0 || condition.is_nan() || condition > MAX_CONDITION {
         let what = if lo <= 0.0 {
             "is not positive definite".to_string()
         } else {
