@@ -227,7 +227,13 @@ def test_unknown_param_names_the_key_and_the_valid_ones():
 
 @pytest.mark.parametrize(
     "params, needle",
-    [({"link1_mass": float("nan")}, "finite"), ({"link1_mass": "heavy"}, "number"), ({1: 2.0}, "str")],
+    [
+        ({"link1_mass": float("nan")}, "finite"),
+        ({"link1_mass": "heavy"}, "number"),
+        ({1: 2.0}, "str"),
+        ({"link1_com_x": 1e200}, "link1_com_x` = 1e200 is outside its range"),
+        ({"link1_mass": -1.0}, "outside its range"),
+    ],
 )
 def test_bad_param_values_raise(params, needle):
     with pytest.raises(ValueError, match=needle):

@@ -238,3 +238,58 @@ fn nominal_model_scales_inertia_exactly() {
         }
     }
 }
+
+/// `Model::new` refuses parameters that are not finite, out of range, or that make a
+/// parameter-only subexpression non-finite, instead of returning a model that computes
+/// NaN; `GeneratedModel::parametric` also refuses a wrong count.
+#[test]
+fn model_new_refuses_hostile_params() {
+    use fxt_control::{GeneratedModel, ParamsError};
+    use fxt_generated::paper_robot as m;
+    let p = m::Params::default();
+    let nan = m::Params {
+        link1_mass: f64::NAN,
+        ..p
+    };
+    assert!(matches!(
+        m::Model::new(nan).unwrap_err(),
+        ParamsError::NotFinite {
+            field: "link1_mass",
+            ..
+        }
+    ));
+    let far = m::Params {
+        link2_com_x: 1e200,
+        ..p
+    };
+    let e = m::Model::new(far).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("link2_com_x` = 1e200 is outside its range"),
+        "{e}"
+    );
+    assert!(matches!(
+        m::Model::new(p.with_inertia_scaled(-1.0)),
+        Err(ParamsError::OutOfRange { .. })
+    ));
+    assert!(m::Model::new(p.with_inertia_scaled(f64::INFINITY)).is_err());
+    // Every mass zero: the free-floating reduction divides by the total mass.
+    let massless = m::Params {
+        base_mass: 0.0,
+        link1_mass: 0.0,
+        link2_mass: 0.0,
+        ..p
+    };
+    assert!(matches!(
+        m::Model::new(massless),
+        Err(ParamsError::Derived { .. })
+    ));
+    assert_eq!(
+        m::Generated::parametric(&[1.0; 2], 1.0).unwrap_err(),
+        ParamsError::Count {
+            expected: m::PARAM_COUNT,
+            found: 2
+        }
+    );
+    assert!(m::Generated::parametric(m::Generated::URDF_PARAMS, 0.8).is_ok());
+}
