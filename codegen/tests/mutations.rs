@@ -8,10 +8,9 @@
 
 use fxt_codegen::model::{self, Base, Model};
 use fxt_codegen::{derive, numeric, Error};
+use fxt_mutate::harness::{self, Outcome, Tally};
 use fxt_mutate::{mutate, Format, Mutant};
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::sync::mpsc;
 use std::time::Duration;
 
 /// Mutants per input kind.
@@ -96,37 +95,6 @@ const MANIFESTS: &[(&str, &str)] = &[
 
 const EVERY_KEY: &str = "urdf = \"fixed_arm.urdf\"\nbase = \"fixed\"\ngravity = [0.0, 0.0, -9.81]\nstrategy = \"recursive\"\nangle_tolerance = 1e-6\n";
 
-/// How a mutant ended.
-#[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord)]
-enum Outcome {
-    /// Refused by `model::load` (or parsing): a typed error.
-    Refused(&'static str),
-    /// Loaded, derived, checked and evaluated: every value finite.
-    Finite,
-    /// Failures.
-    Panic(String),
-    NonFinite(String),
-    Hang,
-}
-
-impl Outcome {
-    fn failed(&self) -> bool {
-        matches!(
-            self,
-            Outcome::Panic(_) | Outcome::NonFinite(_) | Outcome::Hang
-        )
-    }
-    fn label(&self) -> String {
-        match self {
-            Outcome::Refused(stage) => format!("error at {stage}"),
-            Outcome::Finite => "finite results".into(),
-            Outcome::Panic(_) => "PANIC".into(),
-            Outcome::NonFinite(_) => "NON-FINITE".into(),
-            Outcome::Hang => "HANG".into(),
-        }
-    }
-}
-
 fn stage_of(e: &Error) -> &'static str {
     match e {
         Error::Io { .. } => "load (io)",
@@ -142,10 +110,10 @@ fn stage_of(e: &Error) -> &'static str {
 fn derive_check_evaluate(m: &Model) -> Outcome {
     let d = match derive::derive(m, derive::Mode::Specialized) {
         Ok(d) => d,
-        Err(e) => return Outcome::Refused(stage_of(&e)),
+        Err(e) => return Outcome::Refused(stage_of(&e).into()),
     };
     if numeric::check(m, &d).is_err() {
-        return Outcome::Refused("numeric check");
+        return Outcome::Refused("numeric check".into());
     }
     let n = d.dof;
     let (q, qd) = (vec![0.3; n], vec![-0.7; n]);
@@ -157,22 +125,8 @@ fn derive_check_evaluate(m: &Model) -> Outcome {
     }
 }
 
-/// Run `case` on a thread of its own with [`TIME_LIMIT`]; a panic is caught and reported.
 fn run_limited(case: impl FnOnce() -> Outcome + Send + 'static) -> Outcome {
-    let (tx, rx) = mpsc::channel();
-    std::thread::spawn(move || {
-        let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(case));
-        let outcome = r.unwrap_or_else(|p| {
-            let msg = p
-                .downcast_ref::<String>()
-                .cloned()
-                .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
-                .unwrap_or_default();
-            Outcome::Panic(msg)
-        });
-        let _ = tx.send(outcome);
-    });
-    rx.recv_timeout(TIME_LIMIT).unwrap_or(Outcome::Hang)
+    harness::run_limited(TIME_LIMIT, case)
 }
 
 fn urdf_case(base: &UrdfBase, seed: u64) -> (Mutant, Outcome) {
@@ -184,7 +138,7 @@ fn urdf_case(base: &UrdfBase, seed: u64) -> (Mutant, Outcome) {
         let tol = fxt_codegen::linalg::DEFAULT_ANGLE_TOLERANCE;
         match model::from_urdf_str_with(name, &t, path, b, tol) {
             Ok(m) => derive_check_evaluate(&m),
-            Err(e) => Outcome::Refused(stage_of(&e)),
+            Err(e) => Outcome::Refused(stage_of(&e).into()),
         }
     });
     (mutant, outcome)
@@ -230,62 +184,10 @@ fn manifest_case(scratch: &Scratch, name: &str, path: &str, seed: u64) -> (Mutan
     let f = file.clone();
     let outcome = run_limited(move || match model::load(&f) {
         Ok(m) => derive_check_evaluate(&m),
-        Err(e) => Outcome::Refused(stage_of(&e)),
+        Err(e) => Outcome::Refused(stage_of(&e).into()),
     });
     let _ = std::fs::remove_file(&file);
     (mutant, outcome)
-}
-
-/// One line of the committed regression list: `urdf|manifest <base> <seed> <what>`.
-struct Regression {
-    kind: String,
-    base: String,
-    seed: u64,
-    description: String,
-}
-
-fn regressions() -> Vec<Regression> {
-    let text = include_str!("mutations/regressions.txt");
-    text.lines()
-        .map(str::trim)
-        .filter(|l| !l.is_empty() && !l.starts_with('#'))
-        .map(|l| {
-            let mut parts = l.splitn(4, ' ');
-            let mut next = || parts.next().unwrap_or_default().to_string();
-            Regression {
-                kind: next(),
-                base: next(),
-                seed: next().parse().expect("seed"),
-                description: next(),
-            }
-        })
-        .collect()
-}
-
-/// Tally and failures of a run.
-#[derive(Default)]
-struct Tally {
-    counts: BTreeMap<String, usize>,
-    failures: Vec<String>,
-}
-
-impl Tally {
-    fn add(&mut self, kind: &str, base: &str, m: &Mutant, o: &Outcome) {
-        *self.counts.entry(o.label()).or_default() += 1;
-        if o.failed() {
-            self.failures.push(format!(
-                "{kind} {base} {} {}  => {o:?}",
-                m.seed, m.description
-            ));
-        }
-    }
-    fn report(&self, what: &str) {
-        let total: usize = self.counts.values().sum();
-        eprintln!("{what}: {total} mutants");
-        for (label, n) in &self.counts {
-            eprintln!("  {n:>5}  {label}");
-        }
-    }
 }
 
 #[test]
@@ -293,7 +195,7 @@ fn committed_regressions_replay() {
     let scratch = Scratch::new("regressions");
     let bases = urdf_bases();
     let mut tally = Tally::default();
-    let list = regressions();
+    let list = harness::parse_regressions(include_str!("mutations/regressions.txt")).unwrap();
     for r in list {
         let (m, o) = match r.kind.as_str() {
             "urdf" => {
@@ -313,7 +215,7 @@ fn committed_regressions_replay() {
         );
         tally.add(&r.kind, &r.base, &m, &o);
     }
-    tally.report("regressions");
+    eprint!("{}", tally.report("regressions"));
     assert!(tally.failures.is_empty(), "{:#?}", tally.failures);
 }
 
@@ -336,7 +238,12 @@ fn urdf_mutants_end_in_errors_or_finite_results() {
         let (m, o) = urdf_case(base, seed);
         tally.add("urdf", base.name, &m, &o);
     }
-    tally.report("URDF");
+    eprint!("{}", tally.report("URDF"));
+    let finite = tally.counts.get("finite results").copied().unwrap_or(0);
+    assert!(
+        finite * 10 >= tally.total(),
+        "only {finite} mutants were accepted: the corpus no longer reaches the derivation"
+    );
     assert!(
         tally.failures.is_empty(),
         "failed mutants (add them to tests/mutations/regressions.txt once fixed):\n{}",
@@ -353,7 +260,12 @@ fn manifest_mutants_end_in_errors_or_finite_results() {
         let (m, o) = manifest_case(&scratch, name, path, seed);
         tally.add("manifest", name, &m, &o);
     }
-    tally.report("manifest");
+    eprint!("{}", tally.report("manifest"));
+    let finite = tally.counts.get("finite results").copied().unwrap_or(0);
+    assert!(
+        finite * 10 >= tally.total(),
+        "only {finite} mutants were accepted: the corpus no longer reaches the derivation"
+    );
     assert!(
         tally.failures.is_empty(),
         "failed mutants (add them to tests/mutations/regressions.txt once fixed):\n{}",

@@ -15,7 +15,10 @@
 //!   a joint's parent and child swapped;
 //! - TOML only: a value replaced by a value of another type, a key renamed.
 //!
-//! No dependencies, no allocation beyond the mutant's text.
+//! [`harness`] runs a corpus: a time limit per case, panics caught, outcomes counted,
+//! and the committed regression list parsed. No dependencies.
+
+pub mod harness;
 
 /// Which operators apply.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
