@@ -18,6 +18,7 @@
 //! implementing `fxt_control::GeneratedModel<DOF>` for code that is generic over models.
 //! The golden files in `codegen/tests/golden/` are complete examples.
 
+use crate::derive;
 use crate::emit::{self, EmitOptions};
 use crate::error::{Error, Result};
 use crate::model;
@@ -192,8 +193,8 @@ fn urdf_of(manifest: &Path) -> Option<PathBuf> {
 }
 
 /// Derive, check ([`crate::numeric::check`]) and emit one model as formatted Rust source.
-pub fn generate_source(m: &model::Model, options: &EmitOptions) -> Result<String> {
-    let derived = emit::derive_all(m)?;
+pub fn generate_source(m: &model::Robot, options: &EmitOptions) -> Result<String> {
+    let derived = derive::derive_all(m)?;
     crate::numeric::check(m, &derived.specialized)?;
     let tokens = emit::emit_module(m, &derived, options)?;
     let mut text = String::from(

@@ -15,7 +15,7 @@
 //!
 //! Pipeline: [`model::load`] (parse + validate) → [`derive::derive`] (symbolic
 //! derivation on a hash-consed [`expr::Graph`], optional exact Fourier simplification in
-//! [`trig`]) → [`emit`] (syn/quote syntax trees, formatted by prettyplease);
+//! [`derive::fourier`]) → [`emit`] (syn/quote syntax trees, formatted by prettyplease);
 //! [`builder::generate_source`] runs the last two for one model, as [`Builder`] does,
 //! after [`numeric::check`] (the derived dynamics finite and well conditioned at sampled
 //! states).
@@ -29,8 +29,6 @@ pub mod linalg;
 pub mod model;
 pub mod numeric;
 mod params_guard;
-mod reroot;
-pub mod trig;
 
 pub use builder::Builder;
 pub use error::{Error, Result};

@@ -10,10 +10,10 @@
 //! chain. docs/derivation.md ("Numeric ranges and the numeric check") gives the
 //! decision and its reasons.
 
-use crate::derive::Dynamics;
+use crate::derive::Derivation;
 use crate::error::{Error, Result};
 use crate::expr::{Env, Id};
-use crate::model::{JointKind, Model};
+use crate::model::{JointKind, Robot};
 
 /// Largest condition number `λ_max / λ_min` of `H` accepted at a sampled configuration.
 ///
@@ -30,7 +30,7 @@ const SEED: u64 = 0x5eed_f00d_cafe_0020;
 
 /// Check `dynamics` (derived from `model`, in either mode: parameters take the URDF's
 /// values) at `q = q̇ = 0` and at [`SAMPLES`] seeded states within the joint limits.
-pub fn check(model: &Model, dynamics: &Dynamics) -> Result<()> {
+pub fn check(model: &Robot, dynamics: &Derivation) -> Result<()> {
     let mut rng = SplitMix64(SEED);
     let n = dynamics.dof;
     for k in 0..=SAMPLES {
@@ -54,7 +54,7 @@ pub struct Evaluated {
 }
 
 /// Evaluate `H`, `C` and `g` of `dynamics` at `(q, qd)` (parameters: the URDF's values).
-pub fn evaluate(model: &Model, dynamics: &Dynamics, q: &[f64], qd: &[f64]) -> Evaluated {
+pub fn evaluate(model: &Robot, dynamics: &Derivation, q: &[f64], qd: &[f64]) -> Evaluated {
     let n = dynamics.dof;
     let params = model.default_values();
     let zeros = vec![0.0; n];
@@ -79,7 +79,7 @@ pub fn evaluate(model: &Model, dynamics: &Dynamics, q: &[f64], qd: &[f64]) -> Ev
 }
 
 /// The check at one state: every value finite, `H` positive definite and conditioned.
-pub fn check_state(model: &Model, dynamics: &Dynamics, q: &[f64], qd: &[f64]) -> Result<()> {
+pub fn check_state(model: &Robot, dynamics: &Derivation, q: &[f64], qd: &[f64]) -> Result<()> {
     let n = dynamics.dof;
     let e = evaluate(model, dynamics, q, qd);
     let at = || format!("at q = {q:?}, q̇ = {qd:?}");
@@ -134,7 +134,7 @@ pub fn check_state(model: &Model, dynamics: &Dynamics, q: &[f64], qd: &[f64]) ->
     Ok(())
 }
 
-fn error(model: &Model, element: String, message: String) -> Error {
+fn error(model: &Robot, element: String, message: String) -> Error {
     Error::Model {
         path: model.urdf_path.clone(),
         element,
@@ -143,7 +143,7 @@ fn error(model: &Model, element: String, message: String) -> Error {
 }
 
 /// `joint "name"` for a joint coordinate, `base "name" attitude` for the base angle.
-fn coordinate_element(model: &Model, i: usize) -> String {
+fn coordinate_element(model: &Robot, i: usize) -> String {
     let names = model.coordinate_names();
     let offset = names.len() - model.joint_count();
     match i.checked_sub(offset) {
@@ -155,7 +155,7 @@ fn coordinate_element(model: &Model, i: usize) -> String {
 /// A state within the joint limits: revolute coordinates in `[lower, upper]` when that
 /// is narrower than a turn (else `[−π, π]`, every orientation), prismatic ones in
 /// `[lower, upper]` clipped to `±MAX_LENGTH` (else `[−1, 1]` m); rates in `[−1, 1]`.
-fn sample_state(model: &Model, rng: &mut SplitMix64) -> (Vec<f64>, Vec<f64>) {
+fn sample_state(model: &Robot, rng: &mut SplitMix64) -> (Vec<f64>, Vec<f64>) {
     use std::f64::consts::PI;
     let l = crate::model::MAX_LENGTH;
     let q = model

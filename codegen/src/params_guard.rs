@@ -3,15 +3,15 @@
 //! generation-time promise behind `Model::default()`: the URDF's own values pass the
 //! same checks.
 
-use crate::derive::Dynamics;
+use crate::derive::Derivation;
 use crate::error::{Error, Result};
 use crate::expr::{Env, Id};
-use crate::model::{Model, MAX_INERTIA, MAX_LENGTH, MAX_MASS};
+use crate::model::{Robot, MAX_INERTIA, MAX_LENGTH, MAX_MASS};
 
-/// `(min, max)` of every parameter, in `Model::params` order: masses `[0, MAX_MASS]`,
+/// `(min, max)` of every parameter, in `Robot::params` order: masses `[0, MAX_MASS]`,
 /// inertia components `±MAX_INERTIA`, lengths (centres of mass, joint origins)
 /// `±MAX_LENGTH` — the ranges `model::load` checks the URDF against.
-pub fn param_ranges(model: &Model) -> Vec<(f64, f64)> {
+pub fn param_ranges(model: &Robot) -> Vec<(f64, f64)> {
     let mut ranges = vec![(-MAX_LENGTH, MAX_LENGTH); model.params.len()];
     let inertials = model
         .bodies
@@ -29,7 +29,7 @@ pub fn param_ranges(model: &Model) -> Vec<(f64, f64)> {
 
 /// The URDF's values in range and the parameter-only subexpressions `derived` (the cache
 /// `Model::new` computes) finite at them, so that `Model::new(Params::URDF)` cannot fail.
-pub fn check_urdf_params(model: &Model, parametric: &Dynamics, derived: &[Id]) -> Result<()> {
+pub fn check_urdf_params(model: &Robot, parametric: &Derivation, derived: &[Id]) -> Result<()> {
     let values = model.default_values();
     let internal = |message: String| Error::Derivation {
         path: model.urdf_path.clone(),

@@ -6,7 +6,7 @@
 //! The mutants that once failed are listed in `tests/mutations/regressions.txt` (kind,
 //! base file, seed and what the mutation did) and replayed first.
 
-use fxt_codegen::model::{self, Base, Model};
+use fxt_codegen::model::{self, Base, Robot};
 use fxt_codegen::{derive, numeric, Error};
 use fxt_mutate::harness::{self, Outcome, Tally};
 use fxt_mutate::{mutate, Format, Mutant};
@@ -107,7 +107,7 @@ fn stage_of(e: &Error) -> &'static str {
 }
 
 /// Derive, check numerically and evaluate at a state inside the limits; the outcome.
-fn derive_check_evaluate(m: &Model) -> Outcome {
+fn derive_check_evaluate(m: &Robot) -> Outcome {
     let d = match derive::derive(m, derive::Mode::Specialized) {
         Ok(d) => d,
         Err(e) => return Outcome::Refused(stage_of(&e).into()),

@@ -3,21 +3,21 @@
 //! an unrolled LDLᵀ of `H`, and for free-floating bases the base twist and the generalized
 //! Jacobians.
 
+use super::derivation::Derivation;
 use super::differentiate::lagrange_inverse;
 use super::ldl::Ldl;
+use super::reroot::Rerooted;
 use super::sym::{Sym, Twist, M3, V3};
 use super::tree::{Tree, TreeData};
-use super::Dynamics;
 use crate::expr::{Graph, Id, Var};
 use crate::model::Base;
-use crate::reroot::Rerooted;
 use std::collections::HashMap;
 
 /// The bias, the fused inverse dynamics and the LDLᵀ forward dynamics. `recursive` is
 /// `(inverse, bias)` from the tree recursion; with `lagrange`, the inverse dynamics by
 /// Lagrange's equation is a candidate too; and the bias from the entries of `C` always is
 /// (it shares them with `coriolis_matrix`). The cheapest candidate of each is kept.
-pub(super) fn finish(d: &mut Dynamics, recursive: (Vec<Id>, Vec<Id>), lagrange: bool) {
+pub(super) fn finish(d: &mut Derivation, recursive: (Vec<Id>, Vec<Id>), lagrange: bool) {
     let n = d.dof;
     let g = &mut d.graph;
     let c = d.coriolis.clone();
@@ -73,7 +73,7 @@ pub(super) fn finish(d: &mut Dynamics, recursive: (Vec<Id>, Vec<Id>), lagrange: 
 /// the original base, also when the derivation was rooted elsewhere. `velocities` are the
 /// body twists of the recursion, at zero momentum.
 pub(super) fn base_motion(
-    d: &mut Dynamics,
+    d: &mut Derivation,
     tree: &Tree,
     data: &TreeData,
     rerooted: Option<&Rerooted>,
@@ -111,7 +111,7 @@ pub(super) fn base_motion(
     }
     let leaves = match rerooted {
         Some(r) => r.leaves.clone(),
-        None => crate::reroot::leaves(model),
+        None => super::reroot::leaves(model),
     };
     for k in leaves {
         let g = &mut d.graph;

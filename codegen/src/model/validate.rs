@@ -7,7 +7,7 @@
 //! [`MAX_LENGTH`] and masses up to [`MAX_MASS`], `H` entries stay below ~10²⁰. Precision
 //! (an ill-conditioned `H`) is checked on the derived dynamics, in `crate::numeric`.
 
-use super::{Base, Model};
+use super::{Base, Robot};
 use crate::error::{Error, Result};
 use crate::linalg;
 use std::path::Path;
@@ -142,7 +142,7 @@ pub(super) fn inertia_tensor(path: &Path, link: &str, mass: f64, c: &[f64; 6]) -
 
 /// Every moving body (each body with a joint, and a free-floating base) has mass: the sum
 /// over the links merged into it is positive.
-pub(super) fn body_masses(model: &Model, path: &Path) -> Result<()> {
+pub(super) fn body_masses(model: &Robot, path: &Path) -> Result<()> {
     for (k, b) in model.bodies.iter().enumerate() {
         let body_mass: f64 = b
             .parts
