@@ -74,6 +74,7 @@
 // `::fxt_control::cpu::has_avx2_fma`): keep them at the crate root.
 pub mod cpu;
 pub mod math;
+pub mod params;
 
 pub mod controller;
 pub mod gains;
@@ -105,4 +106,5 @@ pub use observers::acceleration_estimator::AccelerationEstimator;
 pub use observers::fasmdob::{Adaptation, Fasmdob, FasmdobGains, FasmdobState, ObserverSurface};
 pub use observers::ftdob::{Ftdob, FtdobGains, FtdobState};
 pub use observers::{DisturbanceObserver, NoObserver, ObserverInput};
+pub use params::ParamsError;
 pub use signal::Harmonic;

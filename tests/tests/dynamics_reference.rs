@@ -209,7 +209,7 @@ fn parametric_model_follows_changed_parameters() {
     let r = fxt_reference::ReferenceModel::from_urdf_str(&text, FF_ACTUATED).unwrap();
     check_against_reference::<_, { m::DOF }>(
         "paper_robot/changed params",
-        &m::Model::new(p),
+        &m::Model::new(p).unwrap(),
         &r,
         SAMPLES,
         TOL,
@@ -217,7 +217,7 @@ fn parametric_model_follows_changed_parameters() {
     // ... and it is not the default model any more.
     use fxt_control::Dynamics;
     let h0 = m::Specialized.mass_matrix(&[0.0; 3]);
-    let h1 = m::Model::new(p).mass_matrix(&[0.0; 3]);
+    let h1 = m::Model::new(p).unwrap().mass_matrix(&[0.0; 3]);
     assert!((h0[0][0] - h1[0][0]).abs() > 0.1);
 }
 
@@ -226,7 +226,7 @@ fn nominal_model_scales_inertia_exactly() {
     // The paper's nominal model H0 = 0.8 H, C0 = 0.8 C.
     use fxt_control::Dynamics;
     use fxt_generated::paper_robot as m;
-    let nominal = m::Model::new(m::Params::default().with_inertia_scaled(0.8));
+    let nominal = m::Model::new(m::Params::default().with_inertia_scaled(0.8)).unwrap();
     for (q, qd) in fxt_verify::timing::sample_states::<3>(10, 7) {
         let (h, c) = m::Specialized.mass_and_coriolis(&q, &qd);
         let (h0, c0) = nominal.mass_and_coriolis(&q, &qd);
@@ -237,4 +237,59 @@ fn nominal_model_scales_inertia_exactly() {
             }
         }
     }
+}
+
+/// `Model::new` refuses parameters that are not finite, out of range, or that make a
+/// parameter-only subexpression non-finite, instead of returning a model that computes
+/// NaN; `GeneratedModel::parametric` also refuses a wrong count.
+#[test]
+fn model_new_refuses_hostile_params() {
+    use fxt_control::{GeneratedModel, ParamsError};
+    use fxt_generated::paper_robot as m;
+    let p = m::Params::default();
+    let nan = m::Params {
+        link1_mass: f64::NAN,
+        ..p
+    };
+    assert!(matches!(
+        m::Model::new(nan).unwrap_err(),
+        ParamsError::NotFinite {
+            field: "link1_mass",
+            ..
+        }
+    ));
+    let far = m::Params {
+        link2_com_x: 1e200,
+        ..p
+    };
+    let e = m::Model::new(far).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("link2_com_x` = 1e200 is outside its range"),
+        "{e}"
+    );
+    assert!(matches!(
+        m::Model::new(p.with_inertia_scaled(-1.0)),
+        Err(ParamsError::OutOfRange { .. })
+    ));
+    assert!(m::Model::new(p.with_inertia_scaled(f64::INFINITY)).is_err());
+    // Every mass zero: the free-floating reduction divides by the total mass.
+    let massless = m::Params {
+        base_mass: 0.0,
+        link1_mass: 0.0,
+        link2_mass: 0.0,
+        ..p
+    };
+    assert!(matches!(
+        m::Model::new(massless),
+        Err(ParamsError::Derived { .. })
+    ));
+    assert_eq!(
+        m::Generated::parametric(&[1.0; 2], 1.0).unwrap_err(),
+        ParamsError::Count {
+            expected: m::PARAM_COUNT,
+            found: 2
+        }
+    );
+    assert!(m::Generated::parametric(m::Generated::URDF_PARAMS, 0.8).is_ok());
 }

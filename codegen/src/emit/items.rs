@@ -48,7 +48,7 @@ fn urdf_values(model: &Robot) -> Vec<TokenStream> {
 }
 
 /// The `Params` struct, its methods and its `Default` (the URDF).
-pub(super) fn params_struct(model: &Robot) -> TokenStream {
+pub(super) fn params_struct(model: &Robot, runtime: &syn::Path) -> TokenStream {
     let fields: Vec<Ident> = model
         .params
         .iter()
@@ -64,6 +64,13 @@ pub(super) fn params_struct(model: &Robot) -> TokenStream {
         .params
         .iter()
         .map(|p| Literal::string(&p.field))
+        .collect();
+    let ranges: Vec<TokenStream> = crate::params_guard::param_ranges(model)
+        .into_iter()
+        .map(|(lo, hi)| {
+            let (lo, hi) = (lit_f64(lo), lit_f64(hi));
+            quote!((#lo, #hi))
+        })
         .collect();
     let idx: Vec<Literal> = (0..model.params.len())
         .map(Literal::usize_unsuffixed)
@@ -86,6 +93,14 @@ pub(super) fn params_struct(model: &Robot) -> TokenStream {
             pub const URDF: Params = Params { #( #fields: #values, )* };
             /// Field names, in [`Params::to_array`] order.
             pub const FIELD_NAMES: [&str; PARAM_COUNT] = [#(#field_names),*];
+            /// `(min, max)` of each field, in [`Params::to_array`] order: masses
+            /// `[0, 1e7]` kg, inertia components `±1e15` kg·m², lengths `±1e4` m.
+            pub const RANGES: [(f64, f64); PARAM_COUNT] = [#(#ranges),*];
+
+            /// Every field finite and within [`Params::RANGES`].
+            pub fn check(&self) -> Result<(), #runtime::ParamsError> {
+                #runtime::params::check_values(&self.to_array(), &Self::FIELD_NAMES, &Self::RANGES)
+            }
 
             /// All fields as an array, in declaration order.
             pub fn to_array(&self) -> [f64; PARAM_COUNT] {
@@ -133,9 +148,12 @@ pub(super) fn generated_marker(model: &Robot, runtime: &syn::Path) -> TokenStrea
             const URDF_PARAMS: &'static [f64] = &[#(#values),*];
             type Specialized = Specialized;
             type Parametric = Model;
-            fn parametric(values: &[f64], inertia_scale: f64) -> Option<Model> {
-                let a: [f64; PARAM_COUNT] = values.try_into().ok()?;
-                Some(Model::new(Params::from_array(a).with_inertia_scaled(inertia_scale)))
+            fn parametric(values: &[f64], inertia_scale: f64) -> Result<Model, #runtime::ParamsError> {
+                let a: [f64; PARAM_COUNT] = values.try_into().map_err(|_| #runtime::ParamsError::Count {
+                    expected: PARAM_COUNT,
+                    found: values.len(),
+                })?;
+                Model::new(Params::from_array(a).with_inertia_scaled(inertia_scale))
             }
         }
     }

@@ -56,8 +56,8 @@ pub fn emit_module(model: &Robot, derived: &Derived, opts: &EmitOptions) -> Resu
     })?;
     let mod_ident = Ident::new(&model.module, Span::call_site());
     let constants = items::constants(model, derived, &runtime);
-    let params = items::params_struct(model);
-    let parametric = variants::parametric_model(&derived.parametric, &runtime).tokens;
+    let params = items::params_struct(model, &runtime);
+    let parametric = variants::parametric_model(model, &derived.parametric, &runtime)?.tokens;
     let specialized = variants::specialized_model(&derived.specialized, &runtime);
     let generated = items::generated_marker(model, &runtime);
     let module_doc = module_doc::module_doc(model, &derived.specialized, &specialized.ops);

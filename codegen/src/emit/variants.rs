@@ -6,7 +6,9 @@ use super::methods::{variant_code, Variant, VariantCode};
 use super::stats::{leaf_jacobian_entries, Stats};
 use super::straight_line::body;
 use crate::derive::Derivation;
+use crate::error::Result;
 use crate::expr::{Id, Node};
+use crate::model::Robot;
 use proc_macro2::{Literal, TokenStream};
 use quote::quote;
 use std::collections::HashMap;
@@ -18,9 +20,15 @@ pub(super) struct TypeItems {
 }
 
 /// `Model`: the parametric derivation `pd`, reading parameter-only subexpressions from the
-/// cache that `Model::new` fills.
-pub(super) fn parametric_model(pd: &Derivation, runtime: &syn::Path) -> TypeItems {
+/// cache that `Model::new` fills; an error if the URDF's own values would make
+/// `Model::new(Params::URDF)` fail.
+pub(super) fn parametric_model(
+    model: &Robot,
+    pd: &Derivation,
+    runtime: &syn::Path,
+) -> Result<TypeItems> {
     let cache = DerivedCache::new(pd, runtime);
+    crate::params_guard::check_urdf_params(model, pd, &cache.nodes)?;
     let variant = Variant::new(pd, &cache.index, runtime, quote!(let d = &self.derived;));
     let VariantCode {
         inherent,
@@ -50,16 +58,16 @@ pub(super) fn parametric_model(pd: &Derivation, runtime: &syn::Path) -> TypeItem
 
         impl Default for Model {
             fn default() -> Self {
-                Self::new(Params::URDF)
+                Self::new(Params::URDF).expect("fxt-codegen checked the URDF's parameters")
             }
         }
 
         #dynamics_impl
     };
-    TypeItems {
+    Ok(TypeItems {
         tokens,
         ops: variant.stats,
-    }
+    })
 }
 
 /// `Specialized`: the derivation `sd` with the URDF's values folded in.
@@ -90,6 +98,8 @@ pub(super) fn specialized_model(sd: &Derivation, runtime: &syn::Path) -> TypeIte
 /// The `derived` cache of `Model`: the parameter-only nodes its functions read, each
 /// computed once by `Model::new`.
 struct DerivedCache {
+    /// The cached nodes, in `derived` order.
+    nodes: Vec<Id>,
     /// Position of each cached node in `derived`.
     index: HashMap<Id, usize>,
     /// `Model::new`, which fills the cache (its doc gives its operation count).
@@ -119,13 +129,22 @@ impl DerivedCache {
         ));
         let new_fn = quote! {
             #new_doc
-            pub fn new(params: Params) -> Self {
+            /// An error if a parameter is not finite or outside [`Params::RANGES`], or
+            /// the parameters make a subexpression non-finite.
+            pub fn new(params: Params) -> Result<Self, #runtime::ParamsError> {
+                params.check()?;
                 let p = &params.to_array();
                 #(#stmts)*
-                Model { params, derived: [#(#outs),*] }
+                let derived = [#(#outs),*];
+                #runtime::params::check_derived(&derived)?;
+                Ok(Model { params, derived })
             }
         };
-        DerivedCache { index, new_fn }
+        DerivedCache {
+            nodes,
+            index,
+            new_fn,
+        }
     }
 }
 
