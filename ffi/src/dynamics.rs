@@ -26,7 +26,12 @@ pub unsafe fn parametric<G: GeneratedModel<N>, const N: usize, const P: usize>(
 ) -> Result<G::Parametric, Status> {
     // SAFETY: forwarded from the caller.
     let values = unsafe { read_finite::<P>(params)? };
-    G::parametric(&values, 1.0).ok_or(Status::WrongModel)
+    // A wrong count is a model mismatch; a number outside `Params::RANGES` (or whose
+    // derived values overflow) is a bad argument.
+    G::parametric(&values, 1.0).map_err(|e| match e {
+        fxt_control::ParamsError::Count { .. } => Status::WrongModel,
+        _ => Status::BadArgument,
+    })
 }
 
 /// `H(q)`, row-major `N×N`.

@@ -5,6 +5,7 @@
 //! holds the same doubles as the Rust gains.
 
 use fxt_control::paper::PaperGains;
+use fxt_verify::model::{ModelHandle, ModelVisitor};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -130,11 +131,12 @@ pub fn export_gains_command(a: &ExportGainsArgs) -> Result<(), Box<dyn std::erro
         None => c_identifier(&a.gains.file_stem().unwrap_or_default().to_string_lossy()),
     };
     let source = a.gains.display().to_string();
-    let text = fxt_generated::with_model!(a.model.as_str(), m => {
-        fxt_verify::gains_file::load::<{ m::DOF }>(&a.gains, &a.model)
-            .map(|g| c_header(&g, &model, &name, &source))
-    })
-    .ok_or_else(|| super::unknown_model(&a.model))??;
+    let text = ModelHandle::resolve(&a.model)?.dispatch(Header {
+        gains: &a.gains,
+        model: &model,
+        name: &name,
+        source: &source,
+    })?;
     match &a.out {
         Some(p) => {
             std::fs::write(p, text).map_err(|e| super::err(format!("{}: {e}", p.display())))?
@@ -142,4 +144,20 @@ pub fn export_gains_command(a: &ExportGainsArgs) -> Result<(), Box<dyn std::erro
         None => print!("{text}"),
     }
     Ok(())
+}
+
+/// [`c_header`] for one model, the gain file read for its size.
+struct Header<'a> {
+    gains: &'a std::path::Path,
+    model: &'a str,
+    name: &'a str,
+    source: &'a str,
+}
+
+impl ModelVisitor for Header<'_> {
+    type Output = Result<String, fxt_verify::gains_file::GainFileError>;
+    fn visit<G: fxt_control::GeneratedModel<N>, const N: usize>(self) -> Self::Output {
+        fxt_verify::gains_file::load::<N>(self.gains, G::NAME)
+            .map(|g| c_header(&g, self.model, self.name, self.source))
+    }
 }
