@@ -28,9 +28,13 @@ export FXT_MODEL_DIR="$models"
 export CARGO_TARGET_DIR="${COMPARE_TARGET_DIR:-$root/target/compare}"
 export CARGO_PROFILE_RELEASE_LTO=false CARGO_PROFILE_RELEASE_CODEGEN_UNITS=16
 (cd "$root" && cargo build --release -q --bin verify)
-verify="$CARGO_TARGET_DIR/release/verify"
+# One path for the binary in every run: synthesised gain files name it in their header,
+# and their hash covers that header.
+verify="${COMPARE_BIN:-/tmp/fxt-compare/verify}"
+mkdir -p "$(dirname "$verify")"
+cp "$CARGO_TARGET_DIR/release/verify" "$verify"
 
-normalise() { python3 "$(dirname "$0")/normalise.py" "$root"; }
+normalise() { python3 "$(dirname "$0")/normalise.py" "$root" "$out"; }
 # run NAME ARGS...: `verify ARGS` from the checkout's root; its stdout (JSON) normalised into
 # OUT/NAME.json, its exit status into OUT/NAME.status.
 run() {
@@ -40,7 +44,7 @@ run() {
   echo "$status" > "$out/$name.status"
   normalise < "$out/$name.raw" > "$out/$name.json" || cp "$out/$name.raw" "$out/$name.json"
   # Error messages are compared too (progress bars are not drawn: stderr is no terminal).
-  sed -i "s#$root#<ROOT>#g" "$out/$name.stderr"
+  sed -i "s#$root#<ROOT>#g; s#$out#<OUT>#g" "$out/$name.stderr"
   rm -f "$out/$name.raw"
 }
 tmp="$out/.files"
@@ -76,6 +80,6 @@ for f in certificate_table2.json synthesized_3s.certificate.json; do
   normalise < "$job/out/$f" > "$out/main_job_$f" || true
 done
 cp "$job/out/synthesized_3s.toml" "$out/main_job_synthesized_3s.toml" 2>/dev/null || true
-sed -i -E 's/[0-9]+(\.[0-9]+)? s after the build|[0-9.]+ s\b//g' "$out/main_job.txt"
+sed -i -E "s#$root#<ROOT>#g; s#$out#<OUT>#g; s/[0-9]+(\.[0-9]+)? s after the build|[0-9.]+ s\b//g" "$out/main_job.txt"
 rm -rf "$tmp/case1" "$tmp/sampled" "$tmp/iiwa"
 echo "outputs of $root in $out"
