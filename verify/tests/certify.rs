@@ -8,20 +8,8 @@ use fxt_verify::check::CheckOptions;
 use fxt_verify::scenario::{Experiment, Scenario};
 use std::path::PathBuf;
 
-/// The paper robot's default scenario with `sets` (as `--model paper_robot --set …`).
-fn paper_scenario(sets: &[String]) -> (fxt_verify::scenario::Scenario, String) {
-    let r = fxt_verify::request::ScenarioRequest {
-        model: Some("paper_robot".into()),
-        patch: fxt_verify::request::ScenarioPatch {
-            sets: sets.to_vec(),
-            ..Default::default()
-        },
-        ..Default::default()
-    }
-    .resolve()
-    .unwrap();
-    (r.scenario, r.label)
-}
+mod common;
+use common::paper_scenario;
 
 /// `verify certify` on a gain file, without a progress bar.
 fn certify_file(

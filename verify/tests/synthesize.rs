@@ -9,20 +9,8 @@ use fxt_verify::synth::{self, program::GAINS, SynthOptions};
 use std::path::PathBuf;
 use std::process::Command;
 
-/// The paper robot's default scenario with `sets` (as `--model paper_robot --set …`).
-fn paper_scenario(sets: &[String]) -> (fxt_verify::scenario::Scenario, String) {
-    let r = fxt_verify::request::ScenarioRequest {
-        model: Some("paper_robot".into()),
-        patch: fxt_verify::request::ScenarioPatch {
-            sets: sets.to_vec(),
-            ..Default::default()
-        },
-        ..Default::default()
-    }
-    .resolve()
-    .unwrap();
-    (r.scenario, r.label)
-}
+mod common;
+use common::paper_scenario;
 
 type Model = fxt_generated::paper_robot::Generated;
 
