@@ -137,7 +137,7 @@ fn ill_conditioned_inertia_matrix_is_refused_by_the_numeric_check() {
         &["robot.urdf", "joint \"j", "condition number", "q = ["],
     );
     let out = codegen(&["eval", manifest.to_str().unwrap()]);
-    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(out.status.code(), Some(2), "every error exits 2");
     let err = String::from_utf8(out.stderr).unwrap();
     assert_mentions(&err, &["robot.urdf", "condition number"]);
     // The same model with a heavier first link passes.

@@ -283,6 +283,229 @@ fxt_status fxt_paper_robot_controller_derivative(const fxt_paper_robot_controlle
  *  (explicit Euler). On error neither c nor tau_out is changed. */
 fxt_status fxt_paper_robot_controller_step(fxt_paper_robot_controller *c, const fxt_paper_robot_measurement *m, const fxt_paper_robot_reference *r, double dt, double tau_out[3]);
 
+/* ===================== model paper_robot_l0 (free-floating) =====================
+ * Coordinates (vector order):
+ *   [0] base:theta (rad)
+ *   [1] joint1 (rad)
+ *   [2] joint2 (rad)
+ */
+#define FXT_PAPER_ROBOT_L0_DOF 3
+#define FXT_PAPER_ROBOT_L0_PARAM_COUNT 36
+#define FXT_PAPER_ROBOT_L0_STATE_LEN 9
+#define FXT_PAPER_ROBOT_L0_CONTROLLER_TAG UINT64_C(0x43766d330b3f4be1)
+
+/** URDF numbers of paper_robot_l0, in this order (fxt_paper_robot_l0_params_default gives the URDF's values). */
+typedef struct fxt_paper_robot_l0_params {
+    double base_mass;
+    double base_com_x;
+    double base_com_y;
+    double base_com_z;
+    double base_ixx;
+    double base_ixy;
+    double base_ixz;
+    double base_iyy;
+    double base_iyz;
+    double base_izz;
+    double joint1_origin_x;
+    double joint1_origin_y;
+    double joint1_origin_z;
+    double link1_mass;
+    double link1_com_x;
+    double link1_com_y;
+    double link1_com_z;
+    double link1_ixx;
+    double link1_ixy;
+    double link1_ixz;
+    double link1_iyy;
+    double link1_iyz;
+    double link1_izz;
+    double joint2_origin_x;
+    double joint2_origin_y;
+    double joint2_origin_z;
+    double link2_mass;
+    double link2_com_x;
+    double link2_com_y;
+    double link2_com_z;
+    double link2_ixx;
+    double link2_ixy;
+    double link2_ixz;
+    double link2_iyy;
+    double link2_iyz;
+    double link2_izz;
+} fxt_paper_robot_l0_params;
+
+/** FASMDOB observer (8)-(11). One value per coordinate. */
+typedef struct fxt_paper_robot_l0_fasmdob_gains {
+    /** omega_i > 0: gain of sig^delta(e_hat) in (8) (printed omega). */
+    double omega_obs[3];
+    /** zeta_i > 0: gain of sig^vartheta(e_hat) in (8). */
+    double zeta[3];
+    /** delta_i > 0: exponent in (8). */
+    double delta[3];
+    /** 0 < vartheta_i < 1: exponent in (8) (printed theta). */
+    double vartheta[3];
+    /** K_a,i > 0: linear gain in (8). */
+    double k_a[3];
+    /** alpha_s,i > 0: gain of sig^eta(sigma) in (10). */
+    double alpha_s[3];
+    /** beta_s,i > 0: gain of sig^gamma(sigma) in (10). */
+    double beta_s[3];
+    /** eta_i > 1: exponent in (10). */
+    double eta[3];
+    /** 0 < gamma_i < 1: exponent in (10). */
+    double gamma[3];
+    /** K_s,i > 0: linear gain in (10). */
+    double k_s[3];
+    /** mu_i > 0: learning rate of chi_hat (11). */
+    double mu[3];
+    /** k1_i > 0: leakage of chi_hat (11). */
+    double k1[3];
+} fxt_paper_robot_l0_fasmdob_gains;
+
+/** NFTSM surface (13)-(16). One value per coordinate. */
+typedef struct fxt_paper_robot_l0_nftsm_gains {
+    /** K1_i > 0: linear term of (13). */
+    double k1[3];
+    /** K2_i > 0: weight of sig^b1(e) in (13). */
+    double k2[3];
+    /** K3_i > 0: weight of Xi1(e) in (13). */
+    double k3[3];
+    /** b1_i > 1: exponent of the fast term of (13). */
+    double b1[3];
+    /** 0.5 < g1_i < 1: terminal exponent of Xi1 for |e| >= omega_e (14). */
+    double g1[3];
+    /** 1 < g2_i < 2: exponent of the inner branch of (14). */
+    double g2[3];
+    /** 0 <= B1_i < 2(g2_i - 1)/pi: amplitude of Psi_i (14) (the bound is advisory). */
+    double big_b1[3];
+    /** omega_e,i > 0: switching threshold of (14) (printed omega_i). */
+    double omega_e[3];
+} fxt_paper_robot_l0_nftsm_gains;
+
+/** Arctangent reaching law (18)-(19). One value per coordinate. */
+typedef struct fxt_paper_robot_l0_reaching_gains {
+    /** K4_i > 0: linear term of (18). */
+    double k4[3];
+    /** L1_i > 0: weight of the sig^v1 term of (18). */
+    double l1[3];
+    /** L2_i > 0: weight of the sig^v2 term of (18). */
+    double l2[3];
+    /** 0 < v1_i < 1: exponent of the L1 term (18). */
+    double v1[3];
+    /** v2_i > 1: exponent of the L2 term (18). */
+    double v2[3];
+    /** L3_i > 2/pi: scale of P_i (19). */
+    double l3[3];
+    /** L4_i > 0: inner gain of the arctangent in P_i (19). */
+    double l4[3];
+    /** 0 < v3_i <= 1: exponent inside the arctangent of P_i (19). */
+    double v3[3];
+} fxt_paper_robot_l0_reaching_gains;
+
+/** All gains of the FASMDOB-NFTSMC (21). Set dof = FXT_PAPER_ROBOT_L0_DOF. */
+typedef struct fxt_paper_robot_l0_gains {
+    /** Must equal FXT_PAPER_ROBOT_L0_DOF (else FXT_ERR_WRONG_MODEL). */
+    uint32_t dof;
+    /** Zero. */
+    uint32_t reserved;
+    fxt_paper_robot_l0_fasmdob_gains observer;
+    fxt_paper_robot_l0_nftsm_gains surface;
+    fxt_paper_robot_l0_reaching_gains reaching;
+} fxt_paper_robot_l0_gains;
+
+/** What the controller measures. */
+typedef struct fxt_paper_robot_l0_measurement {
+    /** Time (s). */
+    double t;
+    /** Positions q. */
+    double q[3];
+    /** Velocities dq/dt. */
+    double qd[3];
+    /** Accelerations d2q/dt2 used by the observer surface (9): read by _controller_derivative
+     *  and _controller_step only (from an accelerometer, an estimator, or a simulated plant). */
+    double qdd[3];
+} fxt_paper_robot_l0_measurement;
+
+/** Desired trajectory at one instant. */
+typedef struct fxt_paper_robot_l0_reference {
+    /** q_d. */
+    double q[3];
+    /** dq_d/dt. */
+    double qd[3];
+    /** d2q_d/dt2. */
+    double qdd[3];
+} fxt_paper_robot_l0_reference;
+
+/** The controller: fixed size, no heap. Written by fxt_paper_robot_l0_controller_init; only x may be
+ *  changed by the caller (an integrator of the continuous loop advances it). Gains
+ *  changed in place are validated again on each call (slow) until _controller_step,
+ *  which stores them as validated; re-initialise instead. */
+typedef struct fxt_paper_robot_l0_controller {
+    /** Model tag, set by _controller_init (0: not initialised). */
+    uint64_t tag;
+    /** Fingerprint of the bits of gains when they were validated. */
+    uint64_t gains_fingerprint;
+    /** The validated gains. */
+    fxt_paper_robot_l0_gains gains;
+    /** Nominal factor f: H0 = f H, C0 = f C, g0 = f g (the paper: 0.8). */
+    double nominal_factor;
+    /** H1_i of (14), derived from the gains. */
+    double h1[3];
+    /** H2_i of (14), derived from the gains. */
+    double h2[3];
+    /** Controller state, in this order: phi[0], phi[1], phi[2], t_hat[0], t_hat[1], t_hat[2], chi_hat[0], chi_hat[1], chi_hat[2]. */
+    double x[9];
+} fxt_paper_robot_l0_controller;
+
+/* The C layout must be Rust's: these fail to compile otherwise. */
+typedef char fxt_paper_robot_l0_gains_size_check[(sizeof(fxt_paper_robot_l0_gains) == 680) ? 1 : -1];
+typedef char fxt_paper_robot_l0_controller_size_check[(sizeof(fxt_paper_robot_l0_controller) == 824) ? 1 : -1];
+typedef char fxt_paper_robot_l0_params_size_check[(sizeof(fxt_paper_robot_l0_params) == 36 * sizeof(double)) ? 1 : -1];
+
+/* --- paper_robot_l0: dynamics H(q) q'' + C(q, q') q' + g(q) = tau (1), URDF numbers folded in --- */
+
+/** Mass matrix H(q): h_out[3*3], row-major. */
+fxt_status fxt_paper_robot_l0_mass_matrix(const double q[3], double h_out[9]);
+/** Coriolis matrix C(q, qd): c_out[3*3], row-major. */
+fxt_status fxt_paper_robot_l0_coriolis_matrix(const double q[3], const double qd[3], double c_out[9]);
+/** H(q) and C(q, qd) in one fused evaluation (row-major). */
+fxt_status fxt_paper_robot_l0_mass_and_coriolis(const double q[3], const double qd[3], double h_out[9], double c_out[9]);
+/** Gravity torque g(q) (zero in orbit). */
+fxt_status fxt_paper_robot_l0_gravity(const double q[3], double g_out[3]);
+/** Inverse dynamics tau = H(q) qdd + C(q, qd) qd + g(q). */
+fxt_status fxt_paper_robot_l0_inverse_dynamics(const double q[3], const double qd[3], const double qdd[3], double tau_out[3]);
+/** Forward dynamics qdd = H(q)^-1 (tau - C(q, qd) qd - g(q)) (LDL^T); FXT_ERR_SINGULAR_INERTIA if H is not positive definite. */
+fxt_status fxt_paper_robot_l0_forward_dynamics(const double q[3], const double qd[3], const double tau[3], double qdd_out[3]);
+/** Base twist under zero momentum: angular velocity omega_out (rad/s) and base-origin velocity v_out (m/s), base-frame components. Free-floating model. */
+fxt_status fxt_paper_robot_l0_base_twist(const double q[3], const double qd[3], double omega_out[3], double v_out[3]);
+
+/* --- paper_robot_l0: the same with run-time parameters (each call rebuilds the parameter-only terms) --- */
+
+/** The URDF's numbers. */
+fxt_status fxt_paper_robot_l0_params_default(fxt_paper_robot_l0_params *params_out);
+fxt_status fxt_paper_robot_l0_params_mass_matrix(const fxt_paper_robot_l0_params *params, const double q[3], double h_out[9]);
+fxt_status fxt_paper_robot_l0_params_coriolis_matrix(const fxt_paper_robot_l0_params *params, const double q[3], const double qd[3], double c_out[9]);
+fxt_status fxt_paper_robot_l0_params_gravity(const fxt_paper_robot_l0_params *params, const double q[3], double g_out[3]);
+fxt_status fxt_paper_robot_l0_params_inverse_dynamics(const fxt_paper_robot_l0_params *params, const double q[3], const double qd[3], const double qdd[3], double tau_out[3]);
+fxt_status fxt_paper_robot_l0_params_forward_dynamics(const fxt_paper_robot_l0_params *params, const double q[3], const double qd[3], const double tau[3], double qdd_out[3]);
+fxt_status fxt_paper_robot_l0_params_base_twist(const fxt_paper_robot_l0_params *params, const double q[3], const double qd[3], double omega_out[3], double v_out[3]);
+
+/* --- paper_robot_l0: the FASMDOB-NFTSMC controller (8)-(21), nominal model f * H --- */
+
+/** FXT_OK if the gains define the law; FXT_ERR_BAD_GAIN (out of range), FXT_ERR_NON_FINITE, FXT_ERR_WRONG_MODEL (dof). */
+fxt_status fxt_paper_robot_l0_gains_check(const fxt_paper_robot_l0_gains *gains);
+/** Initialises c from the gains, the nominal factor f (> 0) and the first measurement and
+ *  reference: phi(0) = qd(0), T_hat(0) = chi_hat(0) = 0 (m0->qdd is not read). */
+fxt_status fxt_paper_robot_l0_controller_init(fxt_paper_robot_l0_controller *c, const fxt_paper_robot_l0_gains *gains, double nominal_factor, const fxt_paper_robot_l0_measurement *m0, const fxt_paper_robot_l0_reference *r0);
+/** Joint torque tau (21) at m, r and the state c->x (m->qdd is not read). */
+fxt_status fxt_paper_robot_l0_controller_torque(const fxt_paper_robot_l0_controller *c, const fxt_paper_robot_l0_measurement *m, const fxt_paper_robot_l0_reference *r, double tau_out[3]);
+/** dx/dt of the controller state for the applied torque tau and the observer's
+ *  acceleration m->qdd: for integrating x together with a plant (continuous loop). */
+fxt_status fxt_paper_robot_l0_controller_derivative(const fxt_paper_robot_l0_controller *c, const fxt_paper_robot_l0_measurement *m, const fxt_paper_robot_l0_reference *r, const double tau[3], double dx_out[9]);
+/** One control sample of period dt (s, > 0): tau at m, then x += dt * dx/dt(tau, m->qdd)
+ *  (explicit Euler). On error neither c nor tau_out is changed. */
+fxt_status fxt_paper_robot_l0_controller_step(fxt_paper_robot_l0_controller *c, const fxt_paper_robot_l0_measurement *m, const fxt_paper_robot_l0_reference *r, double dt, double tau_out[3]);
+
 #ifdef __cplusplus
 }
 #endif

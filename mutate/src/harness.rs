@@ -1,6 +1,8 @@
 //! Running a corpus: each case on a thread of its own with a time limit and panics
 //! caught ([`run_limited`]), outcomes counted and failures listed ([`Tally`]), and the
-//! committed list of mutants that once failed ([`parse_regressions`]).
+//! committed list of mutants that once failed ([`parse_regressions`]); a binary run with a
+//! time limit ([`run_binary`]) and the check of its output for `NaN`/`inf`
+//! ([`non_finite_token`]).
 
 use crate::Mutant;
 use std::collections::BTreeMap;
@@ -133,6 +135,79 @@ pub fn parse_regressions(text: &str) -> Result<Vec<Regression>, String> {
         .collect()
 }
 
+/// The first word of `text` that is a non-finite number as Rust or Python print one.
+pub fn non_finite_token(text: &str) -> Option<String> {
+    let bad = [
+        "NaN",
+        "nan",
+        "inf",
+        "-inf",
+        "+inf",
+        "Infinity",
+        "-Infinity",
+        "infinity",
+    ];
+    text.split(|c: char| c.is_whitespace() || ",;:()[]{}=\"'".contains(c))
+        .find(|w| bad.contains(w))
+        .map(|w| {
+            let at = text.find(w).unwrap_or(0);
+            let from = text[..at]
+                .char_indices()
+                .rev()
+                .nth(40)
+                .map_or(0, |(i, _)| i);
+            let to = (at + w.len() + 20).min(text.len());
+            let to = (to..=text.len())
+                .find(|&i| text.is_char_boundary(i))
+                .unwrap_or(text.len());
+            format!("{w:?} in …{}…", &text[from..to])
+        })
+}
+
+/// Runs `bin args`, killed after `limit`: `(exit status, stdout, stderr)`, `None`
+/// for a hang. The pipes are read while it runs (a `--json` report fills a pipe).
+pub fn run_binary(
+    bin: &str,
+    args: &[String],
+    limit: std::time::Duration,
+) -> Option<(Option<i32>, String, String)> {
+    use std::io::Read;
+    use std::process::{Command, Stdio};
+    let mut child = Command::new(bin)
+        .args(args)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    let reader = |mut r: Box<dyn Read + Send>| {
+        std::thread::spawn(move || {
+            let mut b = Vec::new();
+            let _ = r.read_to_end(&mut b);
+            String::from_utf8_lossy(&b).into_owned()
+        })
+    };
+    let out = reader(Box::new(child.stdout.take().expect("stdout")));
+    let err = reader(Box::new(child.stderr.take().expect("stderr")));
+    let start = std::time::Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().expect("wait") {
+            break Some(s);
+        }
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            let _ = child.wait();
+            break None;
+        }
+        std::thread::sleep(Duration::from_millis(1));
+    };
+    let (out, err) = (
+        out.join().unwrap_or_default(),
+        err.join().unwrap_or_default(),
+    );
+    status.map(|s| (s.code(), out, err))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -149,6 +224,13 @@ mod tests {
             Outcome::Finite
         });
         assert_eq!(o, Outcome::Hang);
+    }
+
+    #[test]
+    fn non_finite_words_are_found_and_prose_is_not() {
+        assert!(non_finite_token("H = [1.0, NaN]").is_some());
+        assert!(non_finite_token("x: -inf,").is_some());
+        assert!(non_finite_token("infinite at e = 0; inf*0; [1,2)").is_none());
     }
 
     #[test]

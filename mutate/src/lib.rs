@@ -15,9 +15,12 @@
 //!   a joint's parent and child swapped;
 //! - TOML only: a value replaced by a value of another type, a key renamed.
 //!
+//! [`args`] mutates a command line's numeric flags the same way.
+//!
 //! [`harness`] runs a corpus: a time limit per case, panics caught, outcomes counted,
 //! and the committed regression list parsed. No dependencies.
 
+pub mod args;
 pub mod harness;
 
 /// Which operators apply.

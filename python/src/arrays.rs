@@ -3,7 +3,10 @@
 //! An argument is one state, shape `(dof,)`, or a batch of `k` states, shape `(k, dof)`;
 //! anything NumPy can turn into such a `float64` array is accepted (lists, tuples, integer
 //! arrays). Its values must be finite. A result has the argument's leading shape: `(dof,
-//! dof)` or `(k, dof, dof)` for a matrix, `(dof,)` or `(k, dof)` for a vector.
+//! dof)` or `(k, dof, dof)` for a matrix, `(dof,)` or `(k, dof)` for a vector. A result
+//! is finite too: a value that overflows at a finite state raises `ValueError` naming the
+//! model, the function, the state and the entry ([`finite_result`]), never an array with
+//! `inf` or `NaN` in it.
 
 use crate::errors::value_error;
 use numpy::ndarray::{ArrayD, IxDyn};
@@ -116,4 +119,37 @@ impl States {
         })?;
         Ok(a.into_pyarray(py))
     }
+}
+
+/// `Ok` if every value of result `data` of function `what` of model `model` is finite;
+/// else a `ValueError` naming the state (of `states`, `per_state` values each) and the
+/// entry.
+pub fn finite_result(
+    model: &str,
+    what: &str,
+    data: &[f64],
+    per_state: usize,
+    states: &[(&str, &States)],
+    dof: usize,
+) -> PyResult<()> {
+    let Some((p, x)) = data.iter().enumerate().find(|(_, x)| !x.is_finite()) else {
+        return Ok(());
+    };
+    let k = p / per_state.max(1);
+    let at: Vec<String> = states
+        .iter()
+        .map(|(name, s)| {
+            let v = s.data.get(k * dof..(k + 1) * dof).unwrap_or(&[]);
+            format!("{name} = {v:?}")
+        })
+        .collect();
+    let which = match states.first().and_then(|(_, s)| s.batch) {
+        Some(_) => format!("state {k}: "),
+        None => String::new(),
+    };
+    Err(value_error(format!(
+        "{what}: model {model}: {which}entry {} = {x} is not finite at {} (the state is outside what double precision can evaluate for this model)",
+        p % per_state.max(1),
+        at.join(", ")
+    )))
 }

@@ -5,7 +5,7 @@
 //! a whole batch (states laid end to end) in one monomorphised loop, so a batch costs one
 //! crossing of the Python boundary and runs without the GIL.
 
-use crate::arrays::States;
+use crate::arrays::{finite_result, States};
 use crate::errors::{detached, library_error, value_error};
 use fxt_control::{Dynamics, GeneratedModel, SingularInertia};
 use fxt_sim::model::{ModelHandle, ModelVisitor};
@@ -369,6 +369,7 @@ impl Model {
             inner.mass_matrix(&q.data, &mut h);
             Ok(h)
         })?;
+        finite_result(self.name, "mass_matrix", &h, n * n, &[("q", &q)], n)?;
         q.result(py, h, &[n, n])
     }
 
@@ -387,6 +388,8 @@ impl Model {
             inner.coriolis_matrix(&q.data, &qd.data, &mut c);
             Ok(c)
         })?;
+        let at = [("q", &q), ("qd", &qd)];
+        finite_result(self.name, "coriolis_matrix", &c, n * n, &at, n)?;
         q.result(py, c, &[n, n])
     }
 
@@ -406,6 +409,9 @@ impl Model {
             inner.mass_and_coriolis(&q.data, &qd.data, &mut h, &mut c);
             Ok((h, c))
         })?;
+        let at = [("q", &q), ("qd", &qd)];
+        finite_result(self.name, "mass_and_coriolis (H)", &h, n * n, &at, n)?;
+        finite_result(self.name, "mass_and_coriolis (C)", &c, n * n, &at, n)?;
         PyTuple::new(py, [q.result(py, h, &[n, n])?, q.result(py, c, &[n, n])?])
     }
 
@@ -423,6 +429,7 @@ impl Model {
             inner.gravity_torque(&q.data, &mut g);
             Ok(g)
         })?;
+        finite_result(self.name, "gravity_torque", &g, n, &[("q", &q)], n)?;
         q.result(py, g, &[n])
     }
 
@@ -442,6 +449,8 @@ impl Model {
             inner.inverse_dynamics(&q.data, &qd.data, &qdd.data, &mut tau);
             Ok(tau)
         })?;
+        let at = [("q", &q), ("qd", &qd), ("qdd", &qdd)];
+        finite_result(self.name, "inverse_dynamics", &tau, n, &at, n)?;
         q.result(py, tau, &[n])
     }
 
@@ -471,6 +480,8 @@ impl Model {
                 })?;
             Ok(qdd)
         })?;
+        let at = [("q", &q), ("qd", &qd), ("tau", &tau)];
+        finite_result(self.name, "forward_dynamics", &qdd, n, &at, n)?;
         q.result(py, qdd, &[n])
     }
 
@@ -503,6 +514,9 @@ impl Model {
             }
             Ok((w, v))
         })?;
+        let at = [("q", &q), ("qd", &qd)];
+        finite_result(self.name, "base_twist (omega)", &w, 3, &at, n)?;
+        finite_result(self.name, "base_twist (v)", &v, 3, &at, n)?;
         PyTuple::new(py, [q.result(py, w, &[3])?, q.result(py, v, &[3])?])
     }
 }

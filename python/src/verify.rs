@@ -72,7 +72,7 @@ fn overrides_of(d: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<(String, toml::Va
 
 fn run_error(e: RunError) -> PyErr {
     match &e {
-        RunError::Sim { .. } => PyRuntimeError::new_err(e.to_string()),
+        RunError::Sim { .. } | RunError::NonFinite(_) => PyRuntimeError::new_err(e.to_string()),
         RunError::Output { .. } => PyOSError::new_err(e.to_string()),
         RunError::Scenario(_) | RunError::Request(_) => library_error(&e),
     }
@@ -343,12 +343,13 @@ impl ScenarioArgs<'_, '_> {
     }
 }
 
-/// `torque_limit`: `"urdf"`, a number or a sequence of numbers.
+/// `torque_limit`: `"urdf"`, `"none"`, a number or a sequence of numbers.
 fn torque_limit(t: &Bound<'_, PyAny>) -> PyResult<TorqueLimit> {
     match t.cast::<PyString>() {
         Ok(s) if s.to_cow()?.trim() == "urdf" => Ok(TorqueLimit::Urdf),
+        Ok(s) if s.to_cow()?.trim() == "none" => Ok(TorqueLimit::None),
         Ok(s) => Err(value_error(format!(
-            "torque_limit = {:?}: expected numbers or \"urdf\"",
+            "torque_limit = {:?}: expected numbers, \"urdf\" or \"none\"",
             s.to_cow()?
         ))),
         Err(_) => Ok(TorqueLimit::Values(values::numbers(t, "torque_limit")?)),
@@ -572,16 +573,21 @@ fn shard(v: Option<&Bound<'_, PyAny>>) -> PyResult<Shard> {
 /// zero violations need to certify this violation probability; not with ``samples``),
 /// ``seed``, ``shard`` (``"i/N"``), ``duration``, ``dt``,
 /// ``horizon`` (``"bound"`` or ``"scenario"``), ``settled_dt`` (0: the scenario's step
-/// throughout), ``out`` (also write the certificate there, atomically), and those of
+/// throughout), ``allow_simulation_only`` (a set-up outside the proof, such as the
+/// as-printed observer surface, gives a report of ``kind`` ``"simulation_only"`` instead of
+/// raising), ``out`` (also write the certificate there, atomically), and those of
 /// ``check``. Returns the certificate as a dict; ``certificate["ok"]`` is False when it
-/// fails (nothing is raised for that).
+/// fails or is simulation-only (nothing is raised for that). ``epsilon`` sizes the sweep
+/// so that its random draws (``certificate["guarantee"]["random_draws"]``, all samples but
+/// the three fixed ones) reach it.
 #[pyfunction]
 #[pyo3(signature = (
     model, gains, *, samples = None, confidence = None, epsilon = None,
     seed = None, shard = None, duration = None, dt = None,
-    horizon = None, settled_dt = None, out = None, scenario = None,
-    overrides = None, budget = None, accuracy = None, torque_limit = None, gamma0 = None,
-    rho_v = None, eta_s = None, t_bound = None, t_rate_bound = None, t_jump_bound = None
+    horizon = None, settled_dt = None, allow_simulation_only = false, out = None,
+    scenario = None, overrides = None, budget = None, accuracy = None, torque_limit = None,
+    gamma0 = None, rho_v = None, eta_s = None, t_bound = None, t_rate_bound = None,
+    t_jump_bound = None
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn certify<'py>(
@@ -597,6 +603,7 @@ pub fn certify<'py>(
     dt: Option<f64>,
     horizon: Option<&str>,
     settled_dt: Option<f64>,
+    allow_simulation_only: bool,
     out: Option<PathBuf>,
     scenario: Option<&Bound<'py, PyAny>>,
     overrides: Option<&Bound<'py, PyDict>>,
@@ -622,6 +629,7 @@ pub fn certify<'py>(
             None => d.horizon,
         },
         settled_dt: settled_dt.unwrap_or(d.settled_dt),
+        allow_simulation_only,
     };
     let mut scenario = ScenarioArgs {
         scenario,

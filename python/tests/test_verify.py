@@ -135,7 +135,7 @@ def test_check_errors_have_the_cli_messages(cli):
         (["check", "--gains", "no/such/gains.toml"], lambda: fxt.check(MODEL, "no/such/gains.toml"), FileNotFoundError),
         (["check", "--gains", TABLE2, "--scenario", "no/such.toml"], lambda: fxt.check(MODEL, TABLE2, scenario="no/such.toml"), FileNotFoundError),
         (["check", "--gains", TABLE2, "--t-bound", "1,2"], lambda: fxt.check(MODEL, TABLE2, t_bound=[1, 2]), ValueError),
-        (["check", "--gains", TABLE2, "--torque-limit", "urdf"], lambda: fxt.check(MODEL, TABLE2, torque_limit="urdf"), ValueError),
+        (["check", "--gains", TABLE2, "--torque-limit", "1,2"], lambda: fxt.check(MODEL, TABLE2, torque_limit=[1, 2]), ValueError),
         (["check", "--gains", TABLE2, "--set", "requirement.accuracy=-1"], lambda: fxt.check(MODEL, TABLE2, overrides={"requirement": {"accuracy": -1}}), ValueError),
     ]
     for args, call, exc in cases:
@@ -177,7 +177,7 @@ def test_check_options_are_validated():
         (SYNTH, ["--samples", "4", "--seed", "3"], {"samples": 4, "seed": 3}),
         (SYNTH, ["--samples", "3", "--seed", "11", "--dt", "2e-4", "--settled-dt", "0", "--shard", "1/2"], {"samples": 3, "seed": 11, "dt": 2e-4, "settled_dt": 0, "shard": "1/2"}),
         (TABLE2, ["--samples", "2", "--seed", "5", "--budget", "3", "--accuracy", "1e-3"], {"samples": 2, "seed": 5, "budget": 3, "accuracy": 1e-3}),
-        # epsilon 0.5 at confidence 0.9 needs ceil(ln 0.1 / ln 0.5) = 4 runs.
+        # epsilon 0.5 at confidence 0.9 needs ceil(ln 0.1 / ln 0.5) = 4 random draws, 7 runs.
         (SYNTH, ["--epsilon", "0.5", "--confidence", "0.9", "--seed", "2"], {"epsilon": 0.5, "confidence": 0.9, "seed": 2}),
     ],
 )
@@ -187,7 +187,8 @@ def test_certify_equals_the_cli_json(cli, tmp_path, gains, flags, kwargs):
     got = fxt.certify(MODEL, gains, out=str(out), **kwargs)
     assert got == want
     if "epsilon" in kwargs:
-        assert got["guarantee"]["samples"] == 4 and got["guarantee"]["epsilon"] == 0.5
+        g = got["guarantee"]
+        assert (g["samples"], g["random_draws"], g["epsilon"]) == (7, 4, 0.5)
     assert json.loads(out.read_text()) == got
 
 
@@ -215,6 +216,13 @@ def test_certify_errors_have_the_cli_messages(cli, tmp_path):
         with pytest.raises(ValueError) as e:
             fxt.certify(MODEL, SYNTH, **kwargs)
         assert str(e.value) == msg, args
+    # A set-up outside the proof is refused; allowed, it is a simulation-only report.
+    msg = cli.error("certify", "--gains", SYNTH, "--samples", "1", "--set", "controller.observer_surface=as-printed")
+    with pytest.raises(ValueError) as e:
+        fxt.certify(MODEL, SYNTH, samples=1, overrides={"controller.observer_surface": "as-printed"})
+    assert str(e.value) == msg and "allow-simulation-only" in msg
+    r = fxt.certify(MODEL, SYNTH, samples=1, allow_simulation_only=True, overrides={"controller.observer_surface": "as-printed"})
+    assert (r["kind"], r["proof"], r["ok"], r["chain"]) == ("simulation_only", "none", False, None)
     for kwargs in [{"samples": 4, "epsilon": 0.5}, {"shard": "2/2"}, {"shard": (0, 0)}, {"horizon": "forever"}, {"settled_dt": float("nan")}]:
         with pytest.raises(ValueError):
             fxt.certify(MODEL, SYNTH, **kwargs)

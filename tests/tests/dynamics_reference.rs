@@ -31,6 +31,20 @@ fn paper_robot_matches_reference() {
 }
 
 #[test]
+fn paper_robot_l0_matches_reference() {
+    // The paper robot with joint 1 at Table 1's L0 = 1.0 m (docs/paper-reproduction.md).
+    use fxt_generated::paper_robot_l0 as m;
+    let r = reference(repo_model("paper_robot_l0.urdf"), FF_ACTUATED);
+    check_against_reference::<_, { m::DOF }>(
+        "paper_robot_l0/Specialized",
+        &m::Specialized,
+        &r,
+        SAMPLES,
+        TOL,
+    );
+}
+
+#[test]
 fn paper_robot_check_values() {
     // Issue 2: H(0,0,0) to 4 decimals.
     use fxt_control::Dynamics;

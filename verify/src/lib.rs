@@ -5,7 +5,7 @@
 //!
 //! | module | crate | stage |
 //! |---|---|---|
-//! | [`scenario`], [`sim`], [`gains_file`], [`model`], [`request`], [`source`], [`rng`] | `fxt-sim` | what to run, and running it |
+//! | [`scenario`], [`sim`], [`gains_file`], [`json`], [`model`], [`request`], [`source`], [`rng`] | `fxt-sim` | what to run, and running it |
 //! | [`bounds`], [`check`], [`premise`] | `fxt-proof` | the paper's conditions, bounds and premise |
 //! | [`certify`] | `fxt-certify` | the sweep, the guarantee, the certificate |
 //! | [`synth`] | `fxt-synth` | gains for a requirement (Clarabel) |
@@ -17,7 +17,7 @@
 pub use fxt_certify as certify;
 pub use fxt_paper::{plot, reproduce};
 pub use fxt_proof::{bounds, check, premise};
-pub use fxt_sim::{assumptions, gains_file, model, request, rng, scenario, sim, source};
+pub use fxt_sim::{assumptions, gains_file, json, model, request, rng, scenario, sim, source};
 pub use fxt_synth as synth;
 
 pub mod render;

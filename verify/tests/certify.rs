@@ -64,10 +64,21 @@ fn tmp(name: &str) -> PathBuf {
 #[test]
 fn samples_are_deterministic_and_cover_the_classes() {
     use fxt_generated::paper_robot::Generated;
-    let (sc, label) = quick_scenario();
+    let (mut sc, label) = quick_scenario();
+    // Under the URDF's effort limits (the default) the initial set is the ±0.5 rad box.
+    let limited = Experiment::<3>::new::<Generated>(&sc, &label).unwrap();
+    assert_eq!(
+        limited.requirement.initial_error_source,
+        ["box", "box", "box"]
+    );
+    assert_eq!(limited.requirement.initial_error, vec![[-0.5, 0.5]; 3]);
+    // With unlimited actuators: the joints' URDF limits ±3.14159 around
+    // q_d(0) = [0.3, −0.3, −0.3], the base a ±1 rad box.
+    sc.requirement.torque_limit = Some(fxt_verify::scenario::TorqueLimitSpec::Urdf(
+        fxt_verify::scenario::UrdfKeyword::None,
+    ));
     let x = Experiment::<3>::new::<Generated>(&sc, &label).unwrap();
     let req = &x.requirement;
-    // Joints have URDF limits ±3.14159 around q_d(0) = [0.3, −0.3, −0.3]; the base a ±1 rad box.
     assert_eq!(
         req.initial_error_source,
         ["box", "URDF limits", "URDF limits"]
@@ -163,6 +174,8 @@ fn table2_certificate_fails_and_shards_merge() {
         };
         let c = certify_file(&sc, &label, &table2(), &sweep, &o).unwrap();
         assert_eq!(c.runs.len(), 2);
+        // Shard 0 holds samples 0 and 2 (both fixed), shard 1 samples 1 and 3.
+        assert_eq!(c.guarantee.random_draws, i);
         let f = dir.join(format!("shard{i}.json"));
         certify::write_atomic(&f, &c).unwrap();
         files.push(f);
@@ -174,6 +187,11 @@ fn table2_certificate_fails_and_shards_merge() {
     );
     assert_eq!(merged.measured, whole.measured);
     assert_eq!(merged.guarantee, whole.guarantee);
+    assert_eq!(
+        (merged.guarantee.samples, merged.guarantee.random_draws),
+        (4, 1),
+        "the shards' draws add up; the fixed samples count once"
+    );
     assert_eq!((merged.ok, &merged.failures), (whole.ok, &whole.failures));
     // Atomic write: no temporary file left behind.
     let leftovers = std::fs::read_dir(&dir)
@@ -261,8 +279,18 @@ fn gains_under_gained_for_the_disturbance_fail_their_premise() {
         c.assumptions.worst_ratio
     );
     let worst = c.assumptions.worst_run.expect("the worst run is named");
-    assert!(c.guarantee.violating_samples.contains(&worst));
-    assert!(c.guarantee.violations >= 1);
+    // The worst run is listed among the violating draws, or among the fixed samples (which
+    // the bound does not count).
+    let g = &c.guarantee;
+    assert!(
+        g.violating_samples.contains(&worst) || g.deterministic_violations.contains(&worst),
+        "{g:?}"
+    );
+    assert_eq!(
+        g.violations,
+        g.violating_samples.len(),
+        "fewer than 20 violations are all listed"
+    );
     assert!(
         c.failures.iter().any(|f| f.starts_with("premise failed")),
         "{:?}",
@@ -280,7 +308,8 @@ fn guarantee_counts_violating_runs_with_the_clopper_pearson_bound() {
     let (sc, label) = scenario_3s();
     let gains = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("gains/synthesized_3s.toml");
     let o = CheckOptions::default();
-    // Zero violations in n runs: the bound is 1 − β^{1/n}.
+    // Zero violations in n random draws: the bound is 1 − β^{1/n}; of 6 runs, samples 0–2
+    // are fixed and not counted, so n = 3.
     let sweep = SweepOptions {
         samples: 6,
         confidence: 0.9,
@@ -288,13 +317,28 @@ fn guarantee_counts_violating_runs_with_the_clopper_pearson_bound() {
     };
     let c = certify_file(&sc, &label, &gains, &sweep, &o).unwrap();
     assert!(c.ok, "{:?}", c.failures);
+    // The gains command far more than the URDF's 500 N·m at the start of the corner
+    // runs: the plant saturates and the chain is applied after the saturation.
+    assert!(c.saturation.saturated_runs > 0, "{:?}", c.saturation);
+    assert_eq!(
+        (c.kind, c.proof),
+        (certify::Kind::Certificate, certify::Proof::AfterSaturation)
+    );
     let g = &c.guarantee;
-    assert_eq!((g.samples, g.violations, g.confidence), (6, 0, 0.9));
-    assert!((g.violation_probability_bound - (1.0 - 0.1f64.powf(1.0 / 6.0))).abs() < 1e-12);
+    assert_eq!(
+        (g.samples, g.random_draws, g.violations, g.confidence),
+        (6, 3, 0, 0.9)
+    );
+    assert!((g.violation_probability_bound - (1.0 - 0.1f64.powf(1.0 / 3.0))).abs() < 1e-12);
     // Table 2 on 4 s runs: a run violates when |e| > 1e-3 after the 3 s budget or its
     // steady mean |e| exceeds 1e-3 (its bounds, about 38 s, are beyond the runs). The
     // violating samples are exactly those, and the bound is the one for k of n.
-    let (quick_sc, quick_label) = quick_scenario();
+    // Unlimited actuators: the initial set is the joints' whole range, whose far corners
+    // Table 2 does not settle from in time.
+    let (mut quick_sc, quick_label) = quick_scenario();
+    quick_sc.requirement.torque_limit = Some(fxt_verify::scenario::TorqueLimitSpec::Urdf(
+        fxt_verify::scenario::UrdfKeyword::None,
+    ));
     let c = certify_file(&quick_sc, &quick_label, &table2(), &quick(), &o).unwrap();
     let expected: Vec<usize> = c
         .runs
@@ -312,11 +356,19 @@ fn guarantee_counts_violating_runs_with_the_clopper_pearson_bound() {
         .collect();
     let g = &c.guarantee;
     assert!(!expected.is_empty() && expected.len() < 4, "{expected:?}");
-    assert_eq!(g.violating_samples, expected);
-    assert_eq!((g.samples, g.violations), (4, expected.len()));
+    // Violating fixed samples are reported apart; the bound counts the one random draw.
+    let (fixed, drawn): (Vec<usize>, Vec<usize>) = expected
+        .iter()
+        .partition(|&&k| k < certify::DETERMINISTIC_SAMPLES);
+    assert_eq!(g.violating_samples, drawn);
+    assert_eq!(g.deterministic_violations, fixed);
+    assert_eq!(
+        (g.samples, g.random_draws, g.violations),
+        (4, 1, drawn.len())
+    );
     assert_eq!(
         g.violation_probability_bound,
-        certify::clopper_pearson_upper(expected.len(), 4, 0.95)
+        certify::clopper_pearson_upper(drawn.len(), 1, 0.95)
     );
     // --epsilon without enough samples is refused, with the count it needs.
     let e = certify_file(
@@ -332,7 +384,10 @@ fn guarantee_counts_violating_runs_with_the_clopper_pearson_bound() {
     )
     .unwrap_err()
     .to_string();
-    assert!(e.contains("zero violations need 59"), "{e}");
+    assert!(
+        e.contains("zero violations need 59 random draws, 62 samples"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -352,12 +407,25 @@ fn bad_options_are_errors() {
         ..quick()
     };
     assert!(certify_file(&sc, &label, &table2(), &none, &o).is_err());
-    let mut other = sc.clone();
-    other.controller.law = fxt_verify::scenario::LawKind::Ftc;
-    let e = certify_file(&other, &label, &table2(), &quick(), &o)
-        .unwrap_err()
-        .to_string();
-    assert!(e.contains("FASMDOB-NFTSMC"), "{e}");
+    // The baseline laws are refused, even when a simulation-only report is allowed.
+    for law in [
+        fxt_verify::scenario::LawKind::Ftc,
+        fxt_verify::scenario::LawKind::Fxtntsmc,
+    ] {
+        let mut other = sc.clone();
+        other.controller.law = law;
+        let allowed = SweepOptions {
+            allow_simulation_only: true,
+            ..quick()
+        };
+        let e = certify_file(&other, &label, &table2(), &allowed, &o)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("controller.law") && e.contains("baselines"),
+            "{e}"
+        );
+    }
     let mut nope = sc.clone();
     nope.model = "nope".into();
     let e = certify_file(&nope, &label, &table2(), &quick(), &o)
@@ -399,8 +467,11 @@ fn cli_epsilon_chooses_the_sample_count_and_json_stays_clean() {
         String::from_utf8_lossy(&run.stderr)
     );
     let c: serde_json::Value = serde_json::from_slice(&run.stdout).expect("stdout is JSON");
-    // ⌈ln 0.1 / ln 0.5⌉ = 4 runs without a violation certify 0.5 at 90 %.
-    assert_eq!(c["guarantee"]["samples"], 4);
+    // ⌈ln 0.1 / ln 0.5⌉ = 4 random draws without a violation certify 0.5 at 90 %; with the
+    // 3 fixed samples the sweep runs 7.
+    assert_eq!(c["kind"], "certificate");
+    assert_eq!(c["guarantee"]["samples"], 7);
+    assert_eq!(c["guarantee"]["random_draws"], 4);
     assert_eq!(c["guarantee"]["violations"], 0);
     assert_eq!(c["guarantee"]["epsilon"], 0.5);
     assert!(
@@ -409,7 +480,7 @@ fn cli_epsilon_chooses_the_sample_count_and_json_stays_clean() {
             .unwrap()
             <= 0.5
     );
-    assert_eq!(c["runs"].as_array().unwrap().len(), 4);
+    assert_eq!(c["runs"].as_array().unwrap().len(), 7);
     for (args, needle) in [
         (&["--confidence", "1.5"][..], "--confidence 1.5"),
         (&["--epsilon", "-0.1"][..], "--epsilon -0.1"),
@@ -510,4 +581,230 @@ fn writing_results_to_dev_null_keeps_the_device() {
     }
     certify::write_atomic(null, &value).unwrap();
     assert!(is_device(), "/dev/null was replaced");
+}
+
+/// Set-ups outside the paper's proof: without `allow_simulation_only` each is refused with
+/// the reason; with it, the as-printed surface and the observer-less loop give a report of
+/// kind `simulation_only` with the measurements, no bound claims, `proof = none` and
+/// `ok = false`, and their shards merge into the same report.
+#[test]
+fn set_ups_outside_the_proof_are_refused_or_simulation_only() {
+    use fxt_verify::scenario::{ObserverKind, SurfaceKind};
+    let (sc, label) = quick_scenario();
+    let o = CheckOptions::default();
+    let one = SweepOptions {
+        samples: 1,
+        ..quick()
+    };
+    let mut cases = Vec::new();
+    let mut printed = sc.clone();
+    printed.controller.observer_surface = SurfaceKind::AsPrinted;
+    cases.push((printed, "as-printed"));
+    for (observer, name) in [
+        (ObserverKind::FasmdobFixedGain, "fasmdob-fixed-gain"),
+        (ObserverKind::Ftdob, "ftdob"),
+        (ObserverKind::None, "\"none\""),
+    ] {
+        let mut s = sc.clone();
+        s.controller.observer = observer;
+        cases.push((s, name));
+    }
+    for (s, name) in &cases {
+        let e = certify_file(s, &label, &table2(), &one, &o).unwrap_err();
+        assert!(
+            matches!(e, certify::CertifyError::OutsideProof { .. }),
+            "{name}: {e}"
+        );
+        let msg = e.to_string();
+        assert!(
+            msg.contains(name) && msg.contains("--allow-simulation-only"),
+            "{msg}"
+        );
+    }
+    let allowed = SweepOptions {
+        allow_simulation_only: true,
+        ..one.clone()
+    };
+    // Shards of a simulation-only sweep merge into the same report.
+    let dir = tmp("sim-only-shards");
+    let two = SweepOptions {
+        samples: 2,
+        ..allowed.clone()
+    };
+    let whole = certify_file(&cases[0].0, &label, &table2(), &two, &o).unwrap();
+    let files: Vec<PathBuf> = (0..2)
+        .map(|i| {
+            let sweep = SweepOptions {
+                shard: (i, 2),
+                ..two.clone()
+            };
+            let c = certify_file(&cases[0].0, &label, &table2(), &sweep, &o).unwrap();
+            let f = dir.join(format!("shard{i}.json"));
+            certify::write_atomic(&f, &c).unwrap();
+            f
+        })
+        .collect();
+    let merged = certify::merge(&files).unwrap();
+    assert_eq!(
+        (merged.kind, merged.proof, merged.ok, &merged.failures),
+        (whole.kind, whole.proof, whole.ok, &whole.failures)
+    );
+    assert_eq!(merged.guarantee, whole.guarantee);
+    let _ = std::fs::remove_dir_all(&dir);
+    for (s, name) in [&cases[0], &cases[3]] {
+        let c = certify_file(s, &label, &table2(), &allowed, &o).unwrap();
+        assert_eq!(c.kind, certify::Kind::SimulationOnly, "{name}");
+        assert_eq!(c.proof, certify::Proof::None);
+        assert!(!c.ok, "a simulation-only report never passes");
+        assert!(c.proof_reason.contains(name), "{}", c.proof_reason);
+        assert!(
+            c.failures[0].starts_with("simulation only"),
+            "{:?}",
+            c.failures
+        );
+        assert!(c.chain.is_none() && c.phase_bounds.is_none() && c.bound_to_measured.is_none());
+        assert!(c.bounds.is_null() && c.within_bounds.is_null());
+        assert!(
+            !c.failures[1..]
+                .iter()
+                .any(|f| f.contains("bound") || f.contains("premise")),
+            "no bound or premise claim: {:?}",
+            c.failures
+        );
+        // The measurements are reported.
+        assert_eq!(c.runs.len(), 1);
+        assert!(c.measured.max_abs_torque.iter().all(|t| *t > 0.0));
+        let text = fxt_verify::render::certificate(&c);
+        assert!(text.starts_with("simulation-only report"), "{text}");
+        assert!(
+            !text.contains("PASS") && !text.contains("premise on") && !text.contains("bound (s)"),
+            "{text}"
+        );
+    }
+}
+
+/// A sampled loop with the estimated q̈ is a certificate (sampling and the estimate are
+/// listed as not covered by the proof, measured only); a commanded torque above the
+/// requirement's limit selects the `after_saturation` proof.
+#[test]
+fn a_sampled_loop_is_a_certificate_with_what_the_proof_does_not_cover() {
+    let sets = [
+        "duration=4.0",
+        "simulation.dt=5e-4",
+        "simulation.mode=\"sampled\"",
+        "simulation.rate_hz=1000.0",
+        "controller.acceleration=\"estimated\"",
+        "requirement.budget=3.0",
+        "requirement.accuracy=1e-3",
+        "requirement.torque_limit=1.0",
+    ]
+    .map(String::from);
+    let (sc, label) = paper_scenario(&sets);
+    let one = SweepOptions {
+        samples: 1,
+        ..quick()
+    };
+    let c = certify_file(&sc, &label, &table2(), &one, &CheckOptions::default()).unwrap();
+    assert_eq!(c.kind, certify::Kind::Certificate);
+    assert_eq!(c.not_covered.len(), 2, "{:?}", c.not_covered);
+    assert!(c.not_covered[0].contains("1000 Hz"), "{:?}", c.not_covered);
+    assert!(c.not_covered[1].starts_with("q̈ estimate"));
+    assert_eq!(
+        c.proof,
+        certify::Proof::AfterSaturation,
+        "{}",
+        c.proof_reason
+    );
+    assert!(c.chain.is_some() && c.phase_bounds.is_some());
+    let text = fxt_verify::render::certificate(&c);
+    assert!(text.contains("not covered by the proof") && text.contains("after_saturation"));
+}
+
+/// The certificate hashes the bytes that were parsed and run: a gain file rewritten on
+/// disk after it was loaded does not change the certificate's `gains_sha256`.
+#[test]
+fn the_hash_is_of_the_bytes_loaded_not_of_the_file_later() {
+    use fxt_generated::paper_robot::Generated;
+    let dir = tmp("hash");
+    let f = dir.join("g.toml");
+    let original = std::fs::read(table2()).unwrap();
+    std::fs::write(&f, &original).unwrap();
+    let loaded = fxt_verify::gains_file::load_source::<3>(
+        &fxt_verify::source::Source::File(f.clone()),
+        "paper_robot",
+    )
+    .unwrap();
+    let synth =
+        std::fs::read(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("gains/synthesized_3s.toml"))
+            .unwrap();
+    std::fs::write(&f, &synth).unwrap();
+    let (sc, label) = quick_scenario();
+    let one = SweepOptions {
+        samples: 1,
+        ..quick()
+    };
+    let c = certify::certify_model::<Generated, 3>(
+        &sc,
+        &label,
+        &loaded,
+        &one,
+        &CheckOptions::default(),
+        &certify::Silent,
+    )
+    .unwrap();
+    assert_eq!(c.gains_sha256, fxt_verify::source::sha256_hex(&original));
+    assert_ne!(c.gains_sha256, certify::sha256_file(&f).unwrap());
+    // What ran is the loaded Table 2 (its B1 violates the paper's bound), not the new file.
+    assert!(c.violated_constraints.iter().any(|v| v.contains("B1")));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `verify certify --set controller.observer_surface=as-printed` is refused (exit 2 with the
+/// reason); with `--allow-simulation-only` it writes a `simulation_only` report and exits 1,
+/// not as a pass.
+#[test]
+fn cli_refuses_the_as_printed_surface_unless_simulation_only_is_allowed() {
+    use std::process::Command;
+    let dir = tmp("cli-sim-only");
+    let out = dir.join("c.json");
+    let run = |extra: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_verify"))
+            .args([
+                "certify",
+                "--samples",
+                "1",
+                "--horizon",
+                "scenario",
+                "--json",
+            ])
+            .args(["--set", "duration=2.0", "--set", "simulation.dt=5e-4"])
+            .args(["--set", "controller.observer_surface=\"as-printed\""])
+            .arg("--out")
+            .arg(&out)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let refused = run(&[]);
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert_eq!(refused.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("as-printed") && err.contains("--allow-simulation-only"),
+        "{err}"
+    );
+    assert!(!out.exists(), "nothing is written for a refused set-up");
+    let report = run(&["--allow-simulation-only"]);
+    assert_eq!(
+        report.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&report.stderr)
+    );
+    let c: serde_json::Value = serde_json::from_slice(&report.stdout).expect("stdout is JSON");
+    assert_eq!(c["kind"], "simulation_only");
+    assert_eq!(c["proof"], "none");
+    assert_eq!(c["ok"], false);
+    assert!(c["chain"].is_null() && c["bounds"].is_null());
+    assert_eq!(c["guarantee"]["random_draws"], 0);
+    let _ = std::fs::remove_dir_all(&dir);
 }

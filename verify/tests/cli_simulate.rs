@@ -214,6 +214,55 @@ fn reproduce_json_has_the_documented_shape() {
     assert_eq!(v["cases"][0]["case"], 3);
 }
 
+/// `verify reproduce --model M` runs every case on M (the JSON names it, and the figures
+/// differ); without `--model` it runs `paper_robot_l0`; an unknown name is an error that
+/// lists the models.
+#[test]
+fn reproduce_runs_the_requested_model() {
+    let run = |model: Option<&str>| {
+        let mut args = vec![
+            "reproduce",
+            "--json",
+            "--case",
+            "3",
+            "--set",
+            "duration=0.2",
+        ];
+        if let Some(m) = model {
+            args.extend(["--model", m]);
+        }
+        let out = verify(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
+    };
+    let torque = |v: &serde_json::Value| v["cases"][0]["rows"][0]["ours"]["max_abs_torque"].clone();
+    let (d0, l0, default) = (
+        run(Some("paper_robot")),
+        run(Some("paper_robot_l0")),
+        run(None),
+    );
+    assert_eq!(d0["settings"]["model"], "paper_robot");
+    assert_eq!(l0["settings"]["model"], "paper_robot_l0");
+    assert_eq!(default["settings"]["model"], "paper_robot_l0");
+    assert_eq!(torque(&l0), torque(&default));
+    assert_ne!(
+        torque(&d0),
+        torque(&l0),
+        "the two geometries need different torques"
+    );
+    let out = verify(&["reproduce", "--case", "3", "--model", "no_such_robot"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(
+        err.contains("no_such_robot") && err.contains("paper_robot_l0"),
+        "{err}"
+    );
+}
+
 /// Non-finite and negative numbers given as flags reach the scenario's validation (which
 /// names the field and value), not the TOML parser or clap's flag parsing; `--gains`
 /// loads a gain file.

@@ -39,14 +39,20 @@ fn defaults_are_the_paper_setup() {
     assert_eq!(sc.duration, 30.0);
     assert_eq!(sc.uncertainty.nominal_factor, 0.8);
     assert_eq!(sc.simulation.dt, 1e-4);
-    // The paper robot's default signals are (44) and (45), the control crate's functions.
-    type G = fxt_generated::paper_robot::Generated;
+    // The paper robot's default signals are (44) and (45), the control crate's functions,
+    // on both readings of Table 1's base geometry.
+    assert_paper_signals::<fxt_generated::paper_robot::Generated>();
+    assert_paper_signals::<fxt_generated::paper_robot_l0::Generated>();
+}
+
+/// Model `G`'s default reference and disturbance are the paper's (44) and (45).
+fn assert_paper_signals<G: fxt_control::GeneratedModel<3>>() {
     let r = scenario::signals::model_reference::<G, 3>();
     let d = scenario::signals::model_disturbance::<G, 3>(&r);
     for &t in &[0.0, 0.3, 7.0, 29.9] {
         let (a, b) = (r.reference(t), fxt_control::paper::reference(t));
         for i in 0..3 {
-            assert!((a.q[i] - b.q[i]).abs() < 1e-15);
+            assert!((a.q[i] - b.q[i]).abs() < 1e-15, "{}", G::NAME);
             assert!((a.qd[i] - b.qd[i]).abs() < 1e-15);
             assert!((a.qdd[i] - b.qdd[i]).abs() < 1e-15);
             assert!((d.value(t)[i] - fxt_control::paper::external_disturbance(t)[i]).abs() < 1e-14);

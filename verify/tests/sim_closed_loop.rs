@@ -391,3 +391,152 @@ fn short_closed_loop_run_tracks_the_reference() {
     let oc = m.observer_convergence_time.as_ref().unwrap();
     assert!(oc.iter().all(|&t| t < 0.5), "{oc:?}");
 }
+
+/// `τ = −10 q` and `ż = τ`: the state integrates the torque the controller is told was
+/// applied.
+struct StiffSpring;
+
+impl Controller<1> for StiffSpring {
+    type State = Z;
+    fn initial_state(&self, _m: &Measurement<1>, _r: &Reference<1>) -> Z {
+        Z([0.0])
+    }
+    fn torque(
+        &self,
+        m: &Measurement<1>,
+        _r: &Reference<1>,
+        _x: &Z,
+    ) -> Result<[f64; 1], ControlError> {
+        Ok([-10.0 * m.q[0]])
+    }
+    fn state_derivative(
+        &self,
+        _m: &Measurement<1>,
+        _r: &Reference<1>,
+        _x: &Z,
+        tau: &[f64; 1],
+        _qdd: &[f64; 1],
+    ) -> Result<Z, ControlError> {
+        Ok(Z([tau[0]]))
+    }
+    /// `z` is reported as `s`, so that the test can read it.
+    fn diagnostics(&self, m: &Measurement<1>, _r: &Reference<1>, x: &Z) -> Diagnostics<1> {
+        Diagnostics {
+            s: Some(x.0),
+            ..Diagnostics::new(m.q, m.qd)
+        }
+    }
+}
+
+/// The actuator limit (docs/bounds.md, "Actuator limits"): with `τ̄ = 1` and `q(0) = 1`
+/// the commanded `−10q` saturates for the whole 0.5 s, so the plant moves as
+/// `q = 1 − t²/2`, the controller state integrates the *applied* torque (`z = −t`), and
+/// the metrics report the commanded peak, a saturated fraction of 1 and the last
+/// saturation at the end. Feeding the commanded torque to the state would give `z ≈ −4.4`.
+#[test]
+fn the_plant_and_the_controller_state_get_the_saturated_torque() {
+    use fxt_verify::sim::Actuators;
+    let reference = |_t: f64| Reference::hold([0.0]);
+    let disturbance = |_t: f64| [0.0];
+    let cl = ClosedLoop {
+        plant: &UnitMass,
+        nominal: &UnitMass,
+        controller: &StiffSpring,
+        reference: &reference,
+        disturbance: &disturbance,
+    };
+    let cfg = SimConfig {
+        duration: 0.5,
+        integrator: Integrator::Rk4 { dt: 1e-3 },
+        record_interval: Some(0.5),
+        actuators: Actuators {
+            torque_limit: vec![1.0],
+            rate_limit: vec![],
+        },
+        ..SimConfig::default()
+    };
+    let init = InitialState {
+        q: [1.0],
+        qd: [0.0],
+    };
+    let out = simulate(&cl, &init, &cfg).unwrap();
+    let (q, qd) = out.final_state;
+    assert!((q[0] - 0.875).abs() < 1e-9, "q = {q:?}");
+    assert!((qd[0] + 0.5).abs() < 1e-9, "qd = {qd:?}");
+    let last = out.records.last().unwrap();
+    assert!((last.tau[0] + 1.0).abs() < 1e-12, "applied {:?}", last.tau);
+    let m = &out.metrics;
+    assert!((m.max_abs_torque[0] - 10.0).abs() < 1e-12, "{m:?}");
+    assert!((m.saturated_fraction[0] - 1.0).abs() < 1e-9, "{m:?}");
+    assert!((m.last_saturation[0] - 0.5).abs() < 1e-9, "{m:?}");
+    // The controller state: z(0.5) = −0.5 (applied), not ∫ −10 q dt ≈ −4.79.
+    let z = last.diag.s.unwrap()[0];
+    assert!(
+        (last.t - 0.5).abs() < 1e-12 && (z + 0.5).abs() < 1e-9,
+        "z = {z}"
+    );
+    // A rate limit outside sampled mode is refused.
+    let bad = SimConfig {
+        actuators: Actuators {
+            torque_limit: vec![1.0],
+            rate_limit: vec![5.0],
+        },
+        ..cfg
+    };
+    let e = simulate(&cl, &init, &bad).unwrap_err().to_string();
+    assert!(e.contains("rate limit needs sampled mode"), "{e}");
+}
+
+/// A run that leaves the bounds inside a step stops with the time of that step's end,
+/// the coordinate and its value, and the state at the step's start: the last one that
+/// passed, every number finite (not the non-finite state after the step).
+#[test]
+fn divergence_reports_the_last_finite_state_and_the_time() {
+    let mut g = PaperGains::paper_table2();
+    g.reaching.k4 = [1e9; 3]; // RK4 at dt = 1e-4 is unstable for this stiffness
+    let nominal = Scaled::new(Specialized, 0.8).unwrap();
+    let ctrl = fasmdob_nftsmc(nominal, &g).unwrap();
+    let (reference, disturbance) = (paper::reference, paper::external_disturbance);
+    let cl = ClosedLoop {
+        plant: &Specialized,
+        nominal: &nominal,
+        controller: &ctrl,
+        reference: &reference,
+        disturbance: &disturbance,
+    };
+    let mut cfg = SimConfig {
+        duration: 1.0,
+        ..SimConfig::default()
+    };
+    // Only the state's bounds stop the run: the torque may grow until the state overflows.
+    cfg.bounds.max_abs_tau = 1e300;
+    let init = InitialState {
+        q: q0_case1(),
+        qd: [0.0; 3],
+    };
+    let e = simulate(&cl, &init, &cfg).unwrap_err();
+    let SimError::Diverged {
+        at,
+        failed_at,
+        reason,
+    } = &e
+    else {
+        panic!("expected a divergence, got {e:?}");
+    };
+    assert!(at.is_finite(), "{at:?}");
+    assert!(at.t < *failed_at && *failed_at < 0.01, "{e}");
+    let b = &cfg.bounds;
+    assert!(at.q.iter().all(|q| q.abs() <= b.max_abs_q), "{at:?}");
+    assert!(at.qd.iter().all(|v| v.abs() <= b.max_abs_qd), "{at:?}");
+    assert!(
+        reason.contains("q[") || reason.contains("qd[") || reason.contains("stage"),
+        "{reason}"
+    );
+    assert_eq!(e.time(), Some(*failed_at));
+    let msg = e.to_string();
+    assert!(msg.contains("last finite state: t = "), "{msg}");
+    assert!(
+        !msg.contains("q = [NaN") && !msg.contains("qd = [NaN"),
+        "{msg}"
+    );
+}

@@ -93,13 +93,33 @@ fn synthesized_gains_meet_the_requirement_under_verify_check() {
 
 #[test]
 fn an_impossible_budget_reports_the_closest_one() {
-    let (sc, label) = scenario(0.02);
-    let x = Experiment::<3>::new::<Model>(&sc, &label).unwrap();
+    let (mut sc, label) = scenario(0.02);
     let t = fxt_verify::scenario::default_gains::<3>();
     let o = SynthOptions {
         gain_box: [1e-3, 1e3],
         ..quick()
     };
+    // With the URDF's 500 N·m the budget is below the least time the actuators allow:
+    // refused with the numbers.
+    let x = Experiment::<3>::new::<Model>(&sc, &label).unwrap();
+    let e = synth::synthesize::<Model, 3>(
+        &x,
+        &t,
+        &o,
+        &tmp("least").join("g.toml"),
+        &fxt_verify::certify::Silent,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("below the least time the actuators allow") && e.contains("0.04"),
+        "{e}"
+    );
+    // Without a limit, the program's own closest budget.
+    sc.requirement.torque_limit = Some(fxt_verify::scenario::TorqueLimitSpec::Urdf(
+        fxt_verify::scenario::UrdfKeyword::None,
+    ));
+    let x = Experiment::<3>::new::<Model>(&sc, &label).unwrap();
     let s = synth::synthesize::<Model, 3>(
         &x,
         &t,
@@ -114,7 +134,10 @@ fn an_impossible_budget_reports_the_closest_one() {
         .expect("some budget is feasible with gains <= 1e3");
     assert!(closest > 0.02, "{closest}");
     // ... and that budget is met.
-    let (sc, label) = scenario(closest);
+    let (mut sc, label) = scenario(closest);
+    sc.requirement.torque_limit = Some(fxt_verify::scenario::TorqueLimitSpec::Urdf(
+        fxt_verify::scenario::UrdfKeyword::None,
+    ));
     let x = Experiment::<3>::new::<Model>(&sc, &label).unwrap();
     let s = synth::synthesize::<Model, 3>(
         &x,
@@ -227,10 +250,11 @@ fn cli_writes_gains_and_their_certificate() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("settling budget is required"));
 }
 
-/// A torque limit the effort-minimal gains cannot keep: exit 1, nothing written, and the
-/// closest torque limit those gains meet (their measured peaks, all above the limit).
+/// A torque limit below the effort-minimal gains' commanded peak: the plant saturates at
+/// it, the certificate applies the chain from each run's last saturation instant, and the
+/// gain file and its certificate say so (the loop's limit, the saturated runs).
 #[test]
-fn an_unmet_torque_limit_reports_the_peaks() {
+fn a_torque_limit_below_the_commanded_peak_saturates_the_plant() {
     let dir = tmp("torque");
     let f = dir.join("g.toml");
     let out = Command::new(env!("CARGO_BIN_EXE_verify"))
@@ -241,21 +265,30 @@ fn an_unmet_torque_limit_reports_the_peaks() {
         .arg(&f)
         .output()
         .unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(1),
+    assert!(
+        out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    assert!(!f.exists(), "no gain file for a failed requirement");
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert_eq!(v["ok"], false);
-    let peaks = v["synthesis"]["closest_torque_limit"]
-        .as_array()
-        .expect("closest torque limit reported");
-    assert_eq!(peaks.len(), 3);
-    assert!(
-        peaks.iter().any(|p| p.as_f64().unwrap() > 2000.0),
-        "{peaks:?}"
+    let c: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(f.with_extension("certificate.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(c["ok"], true, "{}", c["failures"]);
+    assert_eq!(
+        c["loop"]["torque_limit"],
+        serde_json::json!([2000.0, 2000.0, 2000.0])
     );
+    assert!(
+        c["saturation"]["saturated_runs"].as_u64().unwrap() >= 1,
+        "{}",
+        c["saturation"]
+    );
+    let peak = c["measured"]["max_abs_torque"].as_array().unwrap();
+    assert!(
+        peak.iter().any(|p| p.as_f64().unwrap() > 2000.0),
+        "{peak:?}"
+    );
+    let text = std::fs::read_to_string(&f).unwrap();
+    assert!(text.contains("torque_limit = 2000"), "{text}");
 }

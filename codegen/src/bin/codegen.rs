@@ -4,9 +4,12 @@
 //! - `codegen emit <manifest>`: the generated Rust source.
 //! - `codegen eval <manifest> --q … --qd … [--json]`: H, C (and g) evaluated straight
 //!   from the symbolic form, without compiling anything. The model passes the numeric
-//!   check of generation first ([`fxt_codegen::numeric::check`], exit status 1 if not);
-//!   a value that is not finite at the given state is an error with exit status 2,
-//!   never `inf`, `NaN` or a JSON `null`.
+//!   check of generation first ([`fxt_codegen::numeric::check`]); a value that is not
+//!   finite at the given state is an error, never `inf`, `NaN` or a JSON `null`.
+//!
+//! Exit status: 0 on success, 2 for every error (a bad model, a bad flag value, a value
+//! that is not finite), as clap exits for a malformed command line and as `verify` exits
+//! for an error; the message on stderr says which.
 
 use clap::{Parser, Subcommand};
 use fxt_codegen::derive::{self, fourier};
@@ -48,16 +51,12 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");
-            if e.is::<NonFinite>() {
-                ExitCode::from(2)
-            } else {
-                ExitCode::FAILURE
-            }
+            ExitCode::from(2)
         }
     }
 }
 
-/// `codegen eval` computed a value that is not finite (exit status 2): nothing is printed
+/// `codegen eval` computed a value that is not finite: nothing is printed
 /// but this message, which names the model, the state and the entry.
 #[derive(Debug, thiserror::Error)]
 #[error("model {model}: {entry} = {value} at q = {q:?}, q̇ = {qd:?} is not finite (the state is outside what double precision can evaluate for this model)")]

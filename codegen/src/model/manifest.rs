@@ -25,6 +25,8 @@ struct ManifestFile {
     #[serde(default)]
     strategy: StrategyChoice,
     angle_tolerance: Option<f64>,
+    #[serde(default)]
+    effort: std::collections::BTreeMap<String, f64>,
 }
 
 /// A checked manifest.
@@ -37,6 +39,10 @@ pub(super) struct Manifest {
     pub strategy: StrategyChoice,
     /// Key `angle_tolerance` (rad), or [`linalg::DEFAULT_ANGLE_TOLERANCE`].
     pub angle_tolerance: f64,
+    /// Table `[effort]`: actuator limits (N·m or N) by coordinate name, for coordinates the
+    /// URDF gives none (a base attitude, a joint without `<limit effort>`) or to replace the
+    /// URDF's.
+    pub effort: Vec<(String, f64)>,
 }
 
 impl Manifest {
@@ -60,6 +66,7 @@ impl Manifest {
         })?;
         let base = base(&file).map_err(error)?;
         let angle_tolerance = angle_tolerance(file.angle_tolerance).map_err(error)?;
+        let effort = efforts(&file.effort).map_err(error)?;
         let urdf_path = path
             .parent()
             .unwrap_or_else(|| Path::new("."))
@@ -70,8 +77,28 @@ impl Manifest {
             base,
             strategy: file.strategy,
             angle_tolerance,
+            effort,
         })
     }
+}
+
+/// Largest effort limit accepted (N·m or N): SPART's URDFs write `1e9` for "no limit".
+pub const MAX_EFFORT: f64 = 1e12;
+
+/// Table `[effort]`: every value finite and in `(0, MAX_EFFORT]`.
+fn efforts(table: &std::collections::BTreeMap<String, f64>) -> Result<Vec<(String, f64)>, String> {
+    table
+        .iter()
+        .map(|(k, &v)| {
+            if v.is_finite() && v > 0.0 && v <= MAX_EFFORT {
+                Ok((k.clone(), v))
+            } else {
+                Err(format!(
+                    "key `effort.{k:?}` = {v}: an effort limit must be finite, > 0 and <= {MAX_EFFORT:e} (N·m or N)"
+                ))
+            }
+        })
+        .collect()
 }
 
 /// Keys `base`, `attitude` and `gravity`, which only make sense together.

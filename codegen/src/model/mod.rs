@@ -197,6 +197,9 @@ pub struct Robot {
     /// SHA-256 (hex) of the manifest's bytes followed by the URDF's bytes: identifies the
     /// model in certificates.
     pub source_sha256: String,
+    /// Effort limit of an actuated base attitude (N·m; manifest `[effort]`), which no
+    /// URDF joint carries.
+    pub base_effort: Option<f64>,
 }
 
 fn sha256_hex(parts: &[&[u8]]) -> String {
@@ -241,7 +244,13 @@ impl Robot {
             attitude: Attitude::Actuated,
         } = self.base
         {
-            out.push((JointKind::Revolute, JointLimits::default()));
+            out.push((
+                JointKind::Revolute,
+                JointLimits {
+                    effort: self.base_effort,
+                    ..JointLimits::default()
+                },
+            ));
         }
         out.extend(self.bodies[1..].iter().map(|b| {
             let j = b.joint.as_ref().expect("non-base body has a joint");
@@ -282,10 +291,34 @@ pub fn load(manifest_path: impl AsRef<Path>) -> Result<Robot> {
         manifest.angle_tolerance,
     )?;
     model.strategy = manifest.strategy;
+    apply_efforts(&mut model, &manifest.effort, &manifest_path)?;
     model.source_sha256 = sha256_hex(&[manifest.text.as_bytes(), urdf_text.as_bytes()]);
     model.manifest_path = manifest_path.clone();
     model.inputs = vec![manifest_path, urdf_path];
     Ok(model)
+}
+
+/// The manifest's `[effort]` limits, by coordinate name, onto `model`.
+fn apply_efforts(model: &mut Robot, effort: &[(String, f64)], manifest: &Path) -> Result<()> {
+    let names = model.coordinate_names();
+    for (name, v) in effort {
+        let Some(k) = names.iter().position(|n| n == name) else {
+            return Err(Error::Manifest {
+                path: manifest.to_path_buf(),
+                message: format!(
+                    "key `effort.{name:?}`: no coordinate of that name; the coordinates are: {}",
+                    names.join(", ")
+                ),
+            });
+        };
+        let base_coords = names.len() - model.joint_count();
+        if k < base_coords {
+            model.base_effort = Some(*v);
+        } else if let Some(j) = model.bodies[k - base_coords + 1].joint.as_mut() {
+            j.limits.effort = Some(*v);
+        }
+    }
+    Ok(())
 }
 
 /// Parse and validate a URDF given as text. `path` is used in messages only.
@@ -327,6 +360,7 @@ pub fn from_urdf_str_with(
         snapped_angles: snapped,
         inputs: vec![path.to_path_buf()],
         source_sha256: sha256_hex(&[text.as_bytes()]),
+        base_effort: None,
     };
     model.planar = planar::detect_plane(&model);
     validate::body_masses(&model, path)?;

@@ -26,7 +26,7 @@ pub mod paper_robot {
     /// Number of parameters.
     pub const PARAM_COUNT: usize = 36;
     /// SHA-256 of the model files (manifest, then URDF) this module was generated from.
-    pub const SOURCE_SHA256: &str = "5ef5b7ab639e3520014bf231fb33c6cf7d997076e456c8ef65ec7d12b396f281";
+    pub const SOURCE_SHA256: &str = "a6564edf774cffe4c403e5bb93caff0c53cc85ca2002a363500033cdb01e550d";
     /// Leaf links with a generalized Jacobian (spatial free-floating models).
     pub const LEAF_LINKS: [&str; 0] = [];
     /// Each coordinate's unit and the URDF's `<limit>` for it.
@@ -35,7 +35,7 @@ pub mod paper_robot {
             name: "base:theta",
             kind: ::fxt_control::CoordinateKind::Angle,
             limits: None,
-            effort: None,
+            effort: Some(500.0_f64),
             velocity: None,
         },
         ::fxt_control::CoordinateInfo {

@@ -1,5 +1,6 @@
 //! The certificate: a check report, the sweep's runs, and the verdict.
 
+use super::coverage::{self, Coverage, Kind, Proof};
 use super::guarantee::{self, Guarantee};
 use super::recheck::IntegratorCheck;
 use super::sweep::{RunResult, SweepOptions};
@@ -8,6 +9,80 @@ use fxt_proof::check::CheckReport;
 use fxt_sim::scenario::Requirement;
 use serde::{Deserialize, Serialize};
 
+/// The loop the runs simulated (`loop`): what the proof does not cover (sampling,
+/// quantization, noise, the `q̈` estimate) is measured in this loop.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct LoopRecord {
+    /// `"continuous-time ideal"` (the controller at every integrator stage) or
+    /// `"sampled"` (zero-order hold at `control_rate_hz`).
+    pub control: String,
+    /// Control rate (Hz) of the sampled loop.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub control_rate_hz: Option<f64>,
+    /// Encoder quantization step per coordinate (empty: exact).
+    pub quantization: Vec<f64>,
+    /// Noise standard deviation on `q` per coordinate (empty: none).
+    pub noise_q: Vec<f64>,
+    /// Noise standard deviation on `q̇` per coordinate (empty: none).
+    pub noise_qd: Vec<f64>,
+    /// The `q̈` fed to the observer: `"plant"` (the exact one) or `"estimated"`.
+    pub acceleration: String,
+    /// Cutoff of the estimate's low-pass filter (Hz).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub acceleration_cutoff_hz: Option<f64>,
+    /// Actuator limit per coordinate (empty: none).
+    pub torque_limit: Vec<f64>,
+    /// Actuator rate limit per coordinate (empty: none).
+    pub torque_rate_limit: Vec<f64>,
+}
+
+impl LoopRecord {
+    /// The loop of experiment `x`.
+    pub fn of<const N: usize>(x: &fxt_sim::scenario::Experiment<N>) -> Self {
+        use fxt_sim::scenario::AccelKind;
+        use fxt_sim::sim::ControlMode;
+        let (control, rate) = match x.config.mode {
+            ControlMode::Continuous => ("continuous-time ideal", None),
+            ControlMode::Sampled { rate_hz } => ("sampled", Some(rate_hz)),
+        };
+        let c = &x.scenario.controller;
+        let estimated = c.acceleration == AccelKind::Estimated;
+        let s = &x.config.sensors;
+        Self {
+            control: control.into(),
+            control_rate_hz: rate,
+            quantization: s.quantization.clone(),
+            noise_q: s.noise_q.clone(),
+            noise_qd: s.noise_qd.clone(),
+            acceleration: if estimated { "estimated" } else { "plant" }.into(),
+            acceleration_cutoff_hz: estimated.then_some(c.acceleration_cutoff_hz),
+            torque_limit: x.config.actuators.torque_limit.clone(),
+            torque_rate_limit: x.config.actuators.rate_limit.clone(),
+        }
+    }
+}
+
+/// Saturation over the sweep (`saturation`), per coordinate.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Saturation {
+    /// The largest fraction of a run's time the coordinate was saturated.
+    pub max_fraction: Vec<f64>,
+    /// The latest last-saturation instant over the runs (s; 0: never saturated).
+    pub latest_last_saturation: Vec<f64>,
+    /// Runs in which some coordinate saturated.
+    pub saturated_runs: usize,
+}
+
+impl Saturation {
+    fn of(runs: &[RunResult], n: usize) -> Self {
+        Self {
+            max_fraction: max_over(runs, |r| r.saturated_fraction.clone(), n),
+            latest_last_saturation: max_over(runs, |r| r.last_saturation.clone(), n),
+            saturated_runs: runs.iter().filter(|r| saturation_end(r) > 0.0).count(),
+        }
+    }
+}
+
 /// Maxima over the sweep, per coordinate.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Measured {
@@ -15,8 +90,12 @@ pub struct Measured {
     pub observer: Vec<f64>,
     /// Last entry of `|s|` into its region (s).
     pub reaching: Vec<f64>,
-    /// Last time `|e| > ε` (s).
+    /// Last time `|e| > ε` (s), counted from the run's last saturation instant
+    /// ([`saturation_end`]; from `t = 0` for a run that never saturated).
     pub settling: Vec<f64>,
+    /// Last time `|e| > ε` (s) from `t = 0`: what the budget is compared with.
+    #[serde(default)]
+    pub settled_by: Vec<f64>,
     /// `sup |T|`.
     pub sup_t: Vec<f64>,
     /// Rate of `T` at the premise time scale on the premise window.
@@ -78,7 +157,23 @@ pub struct Assumptions {
 /// The certificate.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Certificate {
-    /// Every check passed (the list of what did not is `failures`).
+    /// `certificate`, or `simulation_only` for a set-up outside the proof
+    /// ([`super::coverage`]): then `ok` is false and nothing below is a proof claim.
+    #[serde(default)]
+    pub kind: Kind,
+    /// Which proof the runs are checked against ([`coverage::select_proof`]; `none` for
+    /// `simulation_only`).
+    #[serde(default)]
+    pub proof: Proof,
+    /// Which proof applies and why (or why none does).
+    #[serde(default)]
+    pub proof_reason: String,
+    /// The parts of the loop that ran which the proof does not cover (sampling, the `q̈`
+    /// estimate): measured by the sweep only.
+    #[serde(default)]
+    pub not_covered: Vec<String>,
+    /// A certificate (`kind = "certificate"`) whose every check passed (the list of what
+    /// did not is `failures`); always false for `simulation_only`.
     pub ok: bool,
     /// Why `ok` is false.
     pub failures: Vec<String>,
@@ -106,25 +201,31 @@ pub struct Certificate {
     pub constraints_ok: bool,
     /// The violated constraints.
     pub violated_constraints: Vec<String>,
-    /// The paper's bounds per phase (`as_printed`, `corrected`, `tightest`, `exact`).
+    /// The paper's bounds per phase (`as_printed`, `corrected`, `tightest`, `exact`);
+    /// `null` for `simulation_only`.
     pub bounds: serde_json::Value,
-    /// The settling bound to the accuracy target and its regions.
-    pub chain: Chain,
-    /// The bounds compared with the measurements.
-    pub phase_bounds: PhaseBounds,
+    /// The settling bound to the accuracy target and its regions (`null` for
+    /// `simulation_only`).
+    pub chain: Option<Chain>,
+    /// The bounds compared with the measurements (`null` for `simulation_only`).
+    pub phase_bounds: Option<PhaseBounds>,
     /// Maxima over the sweep.
     pub measured: Measured,
-    /// Bound ÷ measured, per phase and coordinate (how conservative the certificate is).
-    pub bound_to_measured: PhaseBounds,
-    /// Each phase's measured maximum within its bound, every coordinate.
+    /// Bound ÷ measured, per phase and coordinate (how conservative the certificate is;
+    /// `null` for `simulation_only`).
+    pub bound_to_measured: Option<PhaseBounds>,
+    /// Each phase's measured maximum within its bound, every coordinate (`null` for
+    /// `simulation_only`).
     pub within_bounds: serde_json::Value,
-    /// The premise along the runs.
+    /// The premise along the runs (measured against the check's premise bounds; a
+    /// condition of `certificate` only).
     pub assumptions: Assumptions,
     /// Shorthand for `assumptions.hold`.
     pub assumptions_hold: bool,
     /// The statistical statement: with probability `confidence` over the sampling, a run
     /// drawn from the sweep's distribution violates a per-run condition ([`Judge`]) with
-    /// probability at most `violation_probability_bound`.
+    /// probability at most `violation_probability_bound`, from the random draws only (for
+    /// `simulation_only` the conditions are the requirement's measured ones).
     pub guarantee: Guarantee,
     /// The runs closest to each limit re-run at the fine step throughout, and how far the
     /// settled-phase step had moved them ([`super::recheck`]; `None` in a shard).
@@ -133,6 +234,12 @@ pub struct Certificate {
     pub worst_run: Option<RunResult>,
     /// Runs that stopped.
     pub failed_runs: usize,
+    /// The loop the runs simulated.
+    #[serde(rename = "loop", default)]
+    pub flown_loop: LoopRecord,
+    /// Saturation over the sweep.
+    #[serde(default)]
+    pub saturation: Saturation,
     /// Every run.
     pub runs: Vec<RunResult>,
 }
@@ -149,14 +256,41 @@ fn max_over(runs: &[RunResult], f: impl Fn(&RunResult) -> Option<Vec<f64>>, n: u
     m
 }
 
+/// The end of run `r`'s last saturated step over all coordinates (s; 0 if it never
+/// saturated): the instant from which the `after_saturation` proof applies the chain.
+pub fn saturation_end(r: &RunResult) -> f64 {
+    r.last_saturation
+        .as_ref()
+        .map_or(0.0, |v| v.iter().cloned().fold(0.0, f64::max))
+}
+
+/// Phase times of a run counted from its last saturation instant (never below 0).
+fn after_saturation(r: &RunResult, v: &[f64]) -> Vec<f64> {
+    let t0 = saturation_end(r);
+    v.iter().map(|t| (t - t0).max(0.0)).collect()
+}
+
 fn measured(runs: &[RunResult], n: usize) -> Measured {
     let pr = |f: fn(&fxt_sim::sim::ProbeResult) -> Option<Vec<f64>>| {
         max_over(runs, move |r| r.probe.as_ref().and_then(f), n)
     };
+    let shifted = |f: fn(&fxt_sim::sim::ProbeResult) -> Option<Vec<f64>>| {
+        max_over(
+            runs,
+            move |r| {
+                r.probe
+                    .as_ref()
+                    .and_then(f)
+                    .map(|v| after_saturation(r, &v))
+            },
+            n,
+        )
+    };
     Measured {
-        observer: pr(|p| p.observer_time.clone()),
-        reaching: pr(|p| p.reaching_time.clone()),
-        settling: pr(|p| Some(p.settling_time.clone())),
+        observer: shifted(|p| p.observer_time.clone()),
+        reaching: shifted(|p| p.reaching_time.clone()),
+        settling: shifted(|p| Some(p.settling_time.clone())),
+        settled_by: pr(|p| Some(p.settling_time.clone())),
         sup_t: pr(|p| Some(p.sup_t.clone())),
         sup_t_rate: pr(|p| Some(p.sup_t_rate.clone())),
         t_jump: pr(|p| Some(p.t_jump.clone())),
@@ -216,21 +350,25 @@ fn ratio(b: &[f64], m: &[f64]) -> Vec<f64> {
 /// *violates* when it stopped, left the premise (rate or jump of `T` above its bound), a
 /// measured phase time exceeds its bound, `|e| > ε` after the budget, the steady mean `|e|`
 /// exceeds the accuracy, or the torque its limit. The sweep's aggregate verdict adds the
-/// conditions that are not about runs (constraints, the requirement, the horizon).
+/// conditions that are not about runs (constraints, the requirement, the horizon). For a
+/// [`Kind::SimulationOnly`] sweep the proof's conditions (premise, phase bounds) are not
+/// conditions: their margins are 0.
 #[derive(Clone, Debug)]
 pub struct Judge {
     bounds: PhaseBounds,
     premise: DisturbanceBounds,
     requirement: Requirement,
+    kind: Kind,
 }
 
 impl Judge {
-    /// The conditions of check report `report`.
-    pub fn new(report: &CheckReport) -> Self {
+    /// The conditions of check report `report` for a sweep of kind `kind`.
+    pub fn new(report: &CheckReport, kind: Kind) -> Self {
         Self {
             bounds: PhaseBounds::of(&report.chain),
             premise: report.premise.bounds.clone(),
             requirement: report.requirement.clone(),
+            kind,
         }
     }
 
@@ -239,11 +377,18 @@ impl Judge {
     pub fn violates(&self, r: &RunResult) -> bool {
         r.error.is_some()
             || r.probe.is_none()
-            || self.margins(r).iter().any(|(_, m)| m.is_nan() || *m > 1.0)
+            || self
+                .margins(r)
+                .iter()
+                .filter(|(name, _)| *name != "torque")
+                .any(|(_, m)| m.is_nan() || *m > 1.0)
     }
 
     /// Run `r`'s measurements relative to their limits, the largest over coordinates for
-    /// each of [`MARGINS`] (`> 1`: violated; `NaN` when a measurement is missing; `0` for
+    /// each of [`MARGINS`]. The phase times count from the run's last saturation instant;
+    /// `torque` is the commanded peak over the actuator limit, which the plant enforces
+    /// by `sat(τ)`: above 1 it means the run saturated, not that it failed, and
+    /// [`Self::violates`] does not count it (`> 1` on the others: violated; `NaN` when a measurement is missing; `0` for
     /// a condition the requirement does not have, and every margin of a stopped run).
     pub fn margins(&self, r: &RunResult) -> [(&'static str, f64); 7] {
         let Some(p) = &r.probe else {
@@ -268,15 +413,33 @@ impl Judge {
         let budget = q
             .budget
             .map_or(0.0, |t| worst(&p.settling_time, &vec![t; n]));
+        // The chain applies from the last saturation instant (`after_saturation`).
+        let from_sat = |v: &Option<Vec<f64>>| v.as_ref().map(|v| after_saturation(r, v));
         let torque = q
             .torque_limit
             .as_ref()
             .map_or(0.0, |lim| worst(&nan(&r.max_abs_torque, n), lim));
+        let proof = |m: f64| {
+            if self.kind == Kind::Certificate {
+                m
+            } else {
+                0.0
+            }
+        };
         [
-            ("premise", premise_ratio(p, &self.premise)),
-            ("observer", worst(&nan(&p.observer_time, n), &b.observer)),
-            ("reaching", worst(&nan(&p.reaching_time, n), &b.reaching)),
-            ("settling", worst(&p.settling_time, &b.settling)),
+            ("premise", proof(premise_ratio(p, &self.premise))),
+            (
+                "observer",
+                proof(worst(&nan(&from_sat(&p.observer_time), n), &b.observer)),
+            ),
+            (
+                "reaching",
+                proof(worst(&nan(&from_sat(&p.reaching_time), n), &b.reaching)),
+            ),
+            (
+                "settling",
+                proof(worst(&after_saturation(r, &p.settling_time), &b.settling)),
+            ),
             ("budget", budget),
             (
                 "steady_error",
@@ -316,9 +479,15 @@ pub struct Identity<'a> {
     pub scenario_toml: String,
     /// The check's options.
     pub check_options: fxt_proof::check::CheckOptions,
+    /// The loop the runs simulated.
+    pub flown_loop: LoopRecord,
+    /// What the proof covers of the scenario.
+    pub coverage: Coverage,
 }
 
-/// The certificate of check report `report` and runs `runs`.
+/// The certificate of check report `report` and runs `runs`. A `simulation_only` sweep
+/// (`id.coverage`) gets the measurements and the requirement's conditions only: no bounds,
+/// no premise or phase-bound conditions, `proof = none` and `ok = false`.
 pub fn assemble(
     id: Identity<'_>,
     o: &SweepOptions,
@@ -330,24 +499,44 @@ pub fn assemble(
     runs.sort_by_key(|r| r.sample.index);
     let n = report.dof;
     let req = &report.requirement;
+    let kind = id.coverage.kind;
+    let proven = kind == Kind::Certificate;
     let m = measured(&runs, n);
     let pb = PhaseBounds::of(&report.chain);
-    let within_bounds = within_bounds(&m, &pb);
     let a = assumptions(&runs, &report.premise.bounds);
-    let judge = Judge::new(report);
+    let judge = Judge::new(report, kind);
+    let indices: Vec<usize> = runs.iter().map(|r| r.sample.index).collect();
     let violating: Vec<usize> = runs
         .iter()
         .filter(|r| judge.violates(r))
         .map(|r| r.sample.index)
         .collect();
-    let guarantee = guarantee::guarantee(runs.len(), &violating, o.confidence, o.epsilon);
+    let guarantee = guarantee::guarantee(&indices, &violating, o.confidence, o.epsilon);
     let failed: Vec<&RunResult> = runs.iter().filter(|r| r.error.is_some()).collect();
-    let mut failures: Vec<String> = report.failures.clone();
-    push_run_failures(&mut failures, duration, &pb, &failed, &a);
-    push_measured_failures(&mut failures, &m, &pb, req);
+    let (proof, proof_reason) = match &id.coverage.outside_proof {
+        Some(why) => (Proof::None, format!("none: {why}")),
+        None => coverage::select_proof(
+            runs.iter()
+                .filter(|r| r.error.is_none())
+                .map(saturation_end),
+            req.torque_limit.as_deref(),
+        ),
+    };
+    let mut failures: Vec<String> = match &id.coverage.outside_proof {
+        Some(why) => vec![format!(
+            "simulation only, not a certificate: {why}; the sweep's measurements make no proof claim"
+        )],
+        None => report.failures.clone(),
+    };
+    push_run_failures(&mut failures, duration, &pb, &failed, &a, proven);
+    push_measured_failures(&mut failures, &m, &pb, req, proven);
     let worst_run = worst_run(&failed, &runs, &pb);
     Certificate {
-        ok: failures.is_empty(),
+        kind,
+        proof,
+        proof_reason,
+        not_covered: id.coverage.not_covered,
+        ok: proven && failures.is_empty(),
         failures,
         model: id.model.into(),
         model_sha256: id.model_sha256,
@@ -365,22 +554,32 @@ pub fn assemble(
             .filter(|c| !c.ok)
             .map(|c| format!("{} (value {})", c.name, c.value))
             .collect(),
-        bounds: bounds_json(report),
-        chain: report.chain.clone(),
-        bound_to_measured: PhaseBounds {
+        bounds: if proven {
+            bounds_json(report)
+        } else {
+            serde_json::Value::Null
+        },
+        chain: proven.then(|| report.chain.clone()),
+        bound_to_measured: proven.then(|| PhaseBounds {
             observer: ratio(&pb.observer, &m.observer),
             reaching: ratio(&pb.reaching, &m.reaching),
             settling: ratio(&pb.settling, &m.settling),
+        }),
+        within_bounds: if proven {
+            within_bounds(&m, &pb)
+        } else {
+            serde_json::Value::Null
         },
-        phase_bounds: pb,
+        phase_bounds: proven.then_some(pb),
         measured: m,
-        within_bounds,
         assumptions_hold: a.hold,
         assumptions: a,
         failed_runs: failed.len(),
         guarantee,
         integrator_check,
         worst_run,
+        flown_loop: id.flown_loop,
+        saturation: Saturation::of(&runs, n),
         runs,
     }
 }
@@ -409,16 +608,18 @@ fn bounds_json(report: &CheckReport) -> serde_json::Value {
 }
 
 /// Appends the failures of the sweep as a whole: runs too short to see the settling
-/// bound, runs that stopped, and runs outside the disturbance premise.
+/// bound, runs that stopped, and runs outside the disturbance premise (the bound and the
+/// premise only when `proven`).
 fn push_run_failures(
     failures: &mut Vec<String>,
     duration: f64,
     pb: &PhaseBounds,
     failed: &[&RunResult],
     a: &Assumptions,
+    proven: bool,
 ) {
     let settle = pb.settling.iter().cloned().fold(0.0, f64::max);
-    if duration.is_nan() || duration <= settle {
+    if proven && (duration.is_nan() || duration <= settle) {
         failures.push(format!(
             "the runs ({duration} s) end before the settling bound ({settle:.4} s): nothing after it is observed"
         ));
@@ -431,7 +632,7 @@ fn push_run_failures(
             r.error.as_deref().unwrap_or("")
         ));
     }
-    if !a.hold {
+    if proven && !a.hold {
         failures.push(format!(
             "premise failed: run {} exceeds the disturbance bounds (rate or jump of T) by a factor {:.3} (assumptions_hold = false; the bounds do not apply to it)",
             a.worst_run.unwrap_or(0),
@@ -440,19 +641,22 @@ fn push_run_failures(
     }
 }
 
-/// Appends the failures of the measured worst cases: phase times over their bounds,
-/// settling after the budget, steady error over the accuracy, torque over its limit.
+/// Appends the failures of the measured worst cases: phase times over their bounds (when
+/// `proven`), settling after the budget, steady error over the accuracy, torque over its
+/// limit.
 fn push_measured_failures(
     failures: &mut Vec<String>,
     m: &Measured,
     pb: &PhaseBounds,
     req: &Requirement,
+    proven: bool,
 ) {
-    for (phase, meas, bound) in [
+    let phases = [
         ("observer", &m.observer, &pb.observer),
         ("reaching", &m.reaching, &pb.reaching),
         ("settling", &m.settling, &pb.settling),
-    ] {
+    ];
+    for (phase, meas, bound) in phases.into_iter().filter(|_| proven) {
         for (i, (x, b)) in meas.iter().zip(bound.iter()).enumerate() {
             if x.is_nan() || x > b {
                 failures.push(format!(
@@ -462,7 +666,7 @@ fn push_measured_failures(
         }
     }
     if let Some(b) = req.budget {
-        for (i, x) in m.settling.iter().enumerate() {
+        for (i, x) in m.settled_by.iter().enumerate() {
             if *x > b {
                 failures.push(format!(
                     "coordinate {i}: |e| > {:.3e} at {x:.4} s, after the budget {b} s",
@@ -477,15 +681,6 @@ fn push_measured_failures(
                 "coordinate {i}: steady mean |e| {x:.3e} exceeds the accuracy {:.3e}",
                 req.accuracy[i]
             ));
-        }
-    }
-    if let Some(lim) = &req.torque_limit {
-        for (i, (x, l)) in m.max_abs_torque.iter().zip(lim).enumerate() {
-            if x > l {
-                failures.push(format!(
-                    "coordinate {i}: peak |tau| {x:.4e} exceeds the torque limit {l}"
-                ));
-            }
         }
     }
 }

@@ -7,16 +7,30 @@
 //! (equivalently the `1 − β` quantile of `Beta(k + 1, N − k)`; `p_u = 1` when `k = N`).
 //! For `k = 0` it is `1 − β^{1/N}`, so `N = ⌈ln β / ln(1 − ε)⌉` samples without a violation
 //! certify `p ≤ ε` ([`samples_for`]).
+//!
+//! Only random draws are independent samples of that distribution: samples
+//! `0..DETERMINISTIC_SAMPLES` (the scenario's start and two corners of the initial set,
+//! [`crate::sweep::sample`]) are run, judged and reported, and a violation among them fails
+//! the certificate, but they are not counted in `N` or `k` (`random_draws`). A sweep sized
+//! for `ε` therefore runs `samples_for(ε) + DETERMINISTIC_SAMPLES` samples
+//! ([`crate::SweepRequest::samples_for_epsilon`]).
 
+use crate::sweep::is_random_draw;
 use serde::{Deserialize, Serialize};
 
 /// `guarantee` in a certificate.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Guarantee {
-    /// Independent samples `N`.
+    /// Runs in the sweep (random draws and deterministic samples).
     pub samples: usize,
-    /// Samples that violated a per-run condition `k`.
+    /// The random draws, the independent samples `N` the bound uses.
+    #[serde(default)]
+    pub random_draws: usize,
+    /// Random draws that violated a per-run condition, `k`.
     pub violations: usize,
+    /// Deterministic samples (not counted in the bound) that violated a per-run condition.
+    #[serde(default)]
+    pub deterministic_violations: Vec<usize>,
     /// Confidence `1 − β`.
     pub confidence: f64,
     /// Clopper–Pearson upper bound on the probability that a sample violates a per-run
@@ -24,7 +38,7 @@ pub struct Guarantee {
     pub violation_probability_bound: f64,
     /// The target `ε` the sample count was chosen for (`--epsilon`), if any.
     pub epsilon: Option<f64>,
-    /// The first violating samples (at most [`LISTED_VIOLATIONS`]).
+    /// The first violating random draws (at most [`LISTED_VIOLATIONS`]).
     pub violating_samples: Vec<usize>,
 }
 
@@ -115,20 +129,31 @@ pub fn validate(confidence: f64, epsilon: Option<f64>) -> Result<(), String> {
 /// The largest sweep `--epsilon` may ask for.
 pub const MAX_SAMPLES: usize = 100_000_000;
 
-/// The guarantee of `samples` runs of which those in `violating` (sorted) violated.
+/// The guarantee of the runs of sample indices `samples`, of which those in `violating`
+/// (sorted) violated: the bound counts the random draws only
+/// ([`crate::sweep::is_random_draw`]).
 pub fn guarantee(
-    samples: usize,
+    samples: &[usize],
     violating: &[usize],
     confidence: f64,
     epsilon: Option<f64>,
 ) -> Guarantee {
+    let random = |k: &&usize| is_random_draw(**k);
+    let n = samples.iter().filter(random).count();
+    let bad: Vec<usize> = violating.iter().filter(random).copied().collect();
     Guarantee {
-        samples,
-        violations: violating.len(),
+        samples: samples.len(),
+        random_draws: n,
+        violations: bad.len(),
+        deterministic_violations: violating
+            .iter()
+            .filter(|k| !is_random_draw(**k))
+            .copied()
+            .collect(),
         confidence,
-        violation_probability_bound: clopper_pearson_upper(violating.len(), samples, confidence),
+        violation_probability_bound: clopper_pearson_upper(bad.len(), n, confidence),
         epsilon,
-        violating_samples: violating.iter().take(LISTED_VIOLATIONS).copied().collect(),
+        violating_samples: bad.into_iter().take(LISTED_VIOLATIONS).collect(),
     }
 }
 
@@ -206,6 +231,36 @@ mod tests {
             assert!(clopper_pearson_upper(0, n, c) <= e);
             assert!(clopper_pearson_upper(0, n - 1, c) > e);
         }
+    }
+
+    #[test]
+    fn deterministic_samples_are_not_counted() {
+        // 64 runs: samples 0, 1, 2 are fixed, 61 random draws; the numbers.
+        let all: Vec<usize> = (0..64).collect();
+        let g = guarantee(&all, &[], 0.95, None);
+        assert_eq!((g.samples, g.random_draws), (64, 61));
+        assert!(
+            (g.violation_probability_bound - 0.0479).abs() < 5e-5,
+            "{g:?}"
+        );
+        assert!((clopper_pearson_upper(0, 64, 0.95) - 0.0457).abs() < 5e-5);
+        // A violation in a deterministic run is reported but not counted; one in a draw is.
+        let g = guarantee(&all, &[1, 7], 0.95, None);
+        assert_eq!(g.violations, 1);
+        assert_eq!(g.deterministic_violations, vec![1]);
+        assert_eq!(g.violating_samples, vec![7]);
+        assert_eq!(
+            g.violation_probability_bound,
+            clopper_pearson_upper(1, 61, 0.95)
+        );
+        // A shard's draws: only its indices >= 3.
+        let shard: Vec<usize> = (0..64).filter(|k| k % 4 == 1).collect();
+        assert_eq!(guarantee(&shard, &[], 0.95, None).random_draws, 15);
+        // Fewer runs than the deterministic samples: no draw, no bound.
+        assert_eq!(
+            guarantee(&[0, 1], &[], 0.95, None).violation_probability_bound,
+            1.0
+        );
     }
 
     #[test]

@@ -14,23 +14,34 @@
 //! (`assumptions_hold`), every measured time is within its bound, the steady mean `|e|` is
 //! within the accuracy, and the torque within its limit.
 //!
+//! **What a certificate claims** ([`coverage`]): a set-up outside the paper's proof (an
+//! observer other than FASMDOB, the as-printed observer surface) is refused
+//! ([`CertifyError::OutsideProof`]) unless the request allows a `simulation_only` report
+//! (`--allow-simulation-only`), which carries the measurements and no proof claim and whose
+//! `ok` is false; the baseline laws are refused. The guarantee counts only the random
+//! draws, not the fixed samples 0–2 ([`guarantee`]).
+//!
 //! Sample `k` comes from its own generator seeded by `(seed, k)`, so a sweep splits into
 //! shards (`--shard i/N`, samples `k ≡ i mod N`) that [`merge`] recombines into the same
 //! certificate as one run.
 
 pub mod certificate;
+pub mod coverage;
 pub mod guarantee;
 pub mod recheck;
 pub mod request;
 pub mod sweep;
 
-pub use certificate::{assemble, Certificate, Identity, Judge};
+pub use certificate::{
+    assemble, saturation_end, Certificate, Identity, Judge, LoopRecord, Saturation,
+};
+pub use coverage::{select_proof, Coverage, Kind, Proof};
 pub use guarantee::{clopper_pearson_upper, samples_for, Guarantee};
 pub use recheck::IntegratorCheck;
 pub use request::{Shard, SweepRequest, DEFAULT_SAMPLES};
 pub use sweep::{
-    horizon, probe_config, run_sample, sample, Horizon, RunResult, Sample, SweepOptions,
-    CONFIDENCE, SETTLED_DT,
+    horizon, is_random_draw, probe_config, run_sample, sample, Horizon, RunResult, Sample,
+    SweepOptions, CONFIDENCE, DETERMINISTIC_SAMPLES, SETTLED_DT,
 };
 
 use fxt_control::GeneratedModel;
@@ -39,7 +50,7 @@ use fxt_sim::gains_file;
 use fxt_sim::gains_file::GainFile;
 use fxt_sim::model::{ModelHandle, ModelVisitor};
 use fxt_sim::request::ScenarioRequest;
-use fxt_sim::scenario::{Experiment, LawKind, ObserverKind, Scenario};
+use fxt_sim::scenario::{Experiment, Scenario};
 use fxt_sim::source::{Loaded, Source};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -54,6 +65,15 @@ pub enum CertifyError {
     /// A bad option.
     #[error("{0}")]
     Option(String),
+    /// The set-up is outside the paper's proof and the request does not allow a
+    /// simulation-only report ([`coverage`]).
+    #[error("{scenario}: {reason}; the proof does not cover this set-up, so certify issues no certificate for it (--allow-simulation-only runs the sweep as a report of kind \"simulation_only\", without proof claims)")]
+    OutsideProof {
+        /// The scenario.
+        scenario: String,
+        /// Why the proof does not cover it.
+        reason: String,
+    },
     /// A file could not be read or written.
     #[error("{path}: {source}")]
     Io {
@@ -100,9 +120,10 @@ fn validate(o: &SweepOptions) -> Result<(), CertifyError> {
     }
     guarantee::validate(o.confidence, o.epsilon).map_err(CertifyError::Option)?;
     if let Some(e) = o.epsilon {
-        if o.samples < samples_for(e, o.confidence) {
+        let need = SweepRequest::samples_for_epsilon(e, o.confidence);
+        if o.samples < need {
             return Err(CertifyError::Option(format!(
-                "{} samples cannot certify epsilon {e} at confidence {}: zero violations need {}",
+                "{} samples cannot certify epsilon {e} at confidence {}: zero violations need {} random draws, {need} samples with the {DETERMINISTIC_SAMPLES} fixed ones",
                 o.samples,
                 o.confidence,
                 samples_for(e, o.confidence)
@@ -112,10 +133,11 @@ fn validate(o: &SweepOptions) -> Result<(), CertifyError> {
     Ok(())
 }
 
-/// Checks that scenario `sc` is one a certificate can be about: the controller is the
-/// paper's FASMDOB-NFTSMC that the bounds are about, and every gain comes from the one
-/// gain file.
-fn check_certificate_scenario(sc: &Scenario, label: &str) -> Result<(), CertifyError> {
+/// What the proof covers of scenario `sc` (`label`), refusing what no report may be about:
+/// the baseline laws (neither the bounds nor the gain file are about them), `[gains.*]`
+/// overrides (a certificate is about one gain file), and a set-up outside the proof unless
+/// `o` allows a simulation-only report.
+fn coverage_of(sc: &Scenario, label: &str, o: &SweepOptions) -> Result<Coverage, CertifyError> {
     let bad = |field: &str, value: String, message: &str| {
         CertifyError::from(fxt_sim::scenario::ScenarioError::Invalid {
             file: label.into(),
@@ -125,11 +147,11 @@ fn check_certificate_scenario(sc: &Scenario, label: &str) -> Result<(), CertifyE
         })
     };
     let c = &sc.controller;
-    if c.law != LawKind::Nftsmc || c.observer != ObserverKind::Fasmdob {
+    if coverage::is_baseline(sc) {
         return Err(bad(
-            "controller",
-            format!("{:?} + {:?}", c.law, c.observer),
-            "certificates are about the paper's FASMDOB-NFTSMC (law = \"nftsmc\", observer = \"fasmdob\")",
+            "controller.law",
+            format!("{:?}", c.law),
+            "certificates are about the paper's NFTSMC (law = \"nftsmc\"): neither its bounds nor the gain file describe the baselines (run them with verify simulate)",
         ));
     }
     let g = &sc.gains;
@@ -140,7 +162,14 @@ fn check_certificate_scenario(sc: &Scenario, label: &str) -> Result<(), CertifyE
             "a certificate is about one gain file: put every gain in it",
         ));
     }
-    Ok(())
+    let cov = Coverage::of(sc);
+    match &cov.outside_proof {
+        Some(reason) if !o.allow_simulation_only => Err(CertifyError::OutsideProof {
+            scenario: label.into(),
+            reason: reason.clone(),
+        }),
+        _ => Ok(cov),
+    }
 }
 
 /// A sweep set up: the experiment with the run length and settled step, the check report,
@@ -151,6 +180,7 @@ struct Prepared<const N: usize> {
     probe: fxt_sim::sim::ProbeConfig,
     judge: Judge,
     duration: f64,
+    coverage: Coverage,
 }
 
 /// Checks gain file `gains` (read once) on certificate scenario `sc` and sets the sweep
@@ -166,6 +196,7 @@ fn prepare<G: GeneratedModel<N>, const N: usize>(
     let f = &gains.value;
     let mut sc = sc.clone();
     check::merge_requirement(&mut sc, f);
+    let coverage = coverage_of(&sc, label, o)?;
     let mut x = Experiment::<N>::with_gains::<G>(&sc, label, &f.gains)?;
     let report = check::check_experiment::<G, N>(&x, &gains.label, f, co)?;
     let bound = report
@@ -184,13 +215,14 @@ fn prepare<G: GeneratedModel<N>, const N: usize>(
         steady_from,
         duration,
     );
-    let judge = Judge::new(&report);
+    let judge = Judge::new(&report, coverage.kind);
     Ok(Prepared {
         x,
         report,
         probe,
         judge,
         duration,
+        coverage,
     })
 }
 
@@ -207,7 +239,6 @@ pub fn certify_model<G: GeneratedModel<N>, const N: usize>(
     observer: &dyn SweepObserver,
 ) -> Result<Certificate, CertifyError> {
     validate(o)?;
-    check_certificate_scenario(sc, label)?;
     let p = prepare::<G, N>(sc, label, gains, o, co)?;
     let indices: Vec<usize> = (0..o.samples)
         .filter(|k| k % o.shard.1 == o.shard.0)
@@ -235,6 +266,8 @@ pub fn certify_model<G: GeneratedModel<N>, const N: usize>(
         scenario: label,
         scenario_toml: stored.to_toml(),
         check_options: co.clone(),
+        flown_loop: LoopRecord::of(&p.x),
+        coverage: p.coverage.clone(),
     };
     Ok(assemble(
         id,
@@ -478,6 +511,8 @@ impl ModelVisitor for MergeOn<'_> {
             scenario: &first.scenario,
             scenario_toml: first.scenario_toml.clone(),
             check_options: first.check_options.clone(),
+            flown_loop: LoopRecord::of(&p.x),
+            coverage: p.coverage.clone(),
         };
         Ok(assemble(
             id,

@@ -2,7 +2,7 @@
 //! `--epsilon`, `--shard i/N`, …), its defaults and its validation, written once.
 
 use crate::guarantee::{self, samples_for};
-use crate::sweep::{Horizon, SweepOptions, CONFIDENCE, SETTLED_DT};
+use crate::sweep::{Horizon, SweepOptions, CONFIDENCE, DETERMINISTIC_SAMPLES, SETTLED_DT};
 use crate::CertifyError;
 use std::str::FromStr;
 
@@ -76,7 +76,8 @@ pub struct SweepRequest {
     pub samples: Option<usize>,
     /// Confidence `1 − β` of the guarantee.
     pub confidence: f64,
-    /// Run as many samples as zero violations need to certify this violation probability.
+    /// Run as many samples as zero violations among the random draws need to certify this
+    /// violation probability ([`Self::samples_for_epsilon`]).
     pub epsilon: Option<f64>,
     /// Seed of the sample generator.
     pub seed: u64,
@@ -86,6 +87,9 @@ pub struct SweepRequest {
     pub horizon: Horizon,
     /// RK4 step once every coordinate is in its regions (s); 0: the scenario's step.
     pub settled_dt: f64,
+    /// Issue a `simulation_only` report for a set-up outside the proof instead of refusing
+    /// it ([`crate::coverage`]).
+    pub allow_simulation_only: bool,
 }
 
 impl Default for SweepRequest {
@@ -98,11 +102,20 @@ impl Default for SweepRequest {
             shard: Shard::WHOLE,
             horizon: Horizon::Bound,
             settled_dt: SETTLED_DT,
+            allow_simulation_only: false,
         }
     }
 }
 
 impl SweepRequest {
+    /// The sweep size for `--epsilon epsilon` at `confidence`: the random draws that zero
+    /// violations need to bound the violation probability by `epsilon`
+    /// ([`samples_for`]), plus the [`DETERMINISTIC_SAMPLES`] that the guarantee does not
+    /// count. 0.05 at 95 %: 59 draws, 62 runs; 3e-4: 9 985 draws, 9 988 runs.
+    pub fn samples_for_epsilon(epsilon: f64, confidence: f64) -> usize {
+        samples_for(epsilon, confidence) + DETERMINISTIC_SAMPLES
+    }
+
     /// The validated sweep settings.
     pub fn options(&self) -> Result<SweepOptions, CertifyError> {
         if !(self.settled_dt.is_finite() && self.settled_dt >= 0.0) {
@@ -119,7 +132,7 @@ impl SweepRequest {
                 ))
             }
             (Some(n), None) => n,
-            (None, Some(e)) => samples_for(e, self.confidence),
+            (None, Some(e)) => Self::samples_for_epsilon(e, self.confidence),
             (None, None) => DEFAULT_SAMPLES,
         };
         Ok(SweepOptions {
@@ -130,6 +143,45 @@ impl SweepRequest {
             shard: self.shard.pair(),
             horizon: self.horizon,
             settled_dt: (self.settled_dt > 0.0).then_some(self.settled_dt),
+            allow_simulation_only: self.allow_simulation_only,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::guarantee::guarantee;
+
+    /// `--epsilon` sizes the sweep so that the random draws alone reach the target.
+    fn bound_of_epsilon_sweep(e: f64) -> (usize, f64, f64) {
+        let o = SweepRequest {
+            epsilon: Some(e),
+            ..SweepRequest::default()
+        }
+        .options()
+        .unwrap();
+        let all: Vec<usize> = (0..o.samples).collect();
+        let g = guarantee(&all, &[], o.confidence, o.epsilon);
+        let short = guarantee(&all[..o.samples - 1], &[], o.confidence, o.epsilon);
+        (
+            o.samples,
+            g.violation_probability_bound,
+            short.violation_probability_bound,
+        )
+    }
+
+    #[test]
+    fn epsilon_counts_random_draws_only() {
+        // 0.05 at 95 %: 59 draws, so 62 runs (the old rule ran 59, bound 0.0521 from its
+        // 56 draws); one run fewer misses the target.
+        let (n, bound, short) = bound_of_epsilon_sweep(0.05);
+        assert_eq!(n, 62);
+        assert!(bound <= 0.05 && short > 0.05, "{bound} {short}");
+        // 3e-4 at 95 %: 9 985 draws, 9 988 runs.
+        let (n, bound, short) = bound_of_epsilon_sweep(3e-4);
+        assert_eq!(n, 9_988);
+        assert!(bound <= 3e-4 && short > 3e-4, "{bound} {short}");
+        assert_eq!(SweepRequest::samples_for_epsilon(0.05, 0.95), 62);
     }
 }

@@ -38,6 +38,10 @@ pub struct SweepOptions {
     /// Target violation probability the sample count was chosen for (`--epsilon`).
     #[serde(default)]
     pub epsilon: Option<f64>,
+    /// Issue a `simulation_only` report for a set-up outside the proof instead of refusing
+    /// it (`--allow-simulation-only`; [`crate::coverage`]).
+    #[serde(default)]
+    pub allow_simulation_only: bool,
 }
 
 /// [`SweepOptions::confidence`] by default.
@@ -60,6 +64,7 @@ impl Default for SweepOptions {
             settled_dt: Some(SETTLED_DT),
             confidence: CONFIDENCE,
             epsilon: None,
+            allow_simulation_only: false,
         }
     }
 }
@@ -91,6 +96,16 @@ pub struct Sample {
     pub disturbance_frequency: f64,
     /// Nominal factor `f` (`H₀ = fH`).
     pub nominal_factor: f64,
+}
+
+/// Samples `0..DETERMINISTIC_SAMPLES` are fixed, not drawn: the scenario's own start and
+/// two opposite corners of the initial set ([`sample`]). They are run and judged, but the
+/// guarantee does not count them ([`crate::guarantee`]).
+pub const DETERMINISTIC_SAMPLES: usize = 3;
+
+/// Whether sample `k` is a random draw (counted by the guarantee), not a fixed sample.
+pub fn is_random_draw(k: usize) -> bool {
+    k >= DETERMINISTIC_SAMPLES
 }
 
 /// Sample `k` of the sweep over the classes of `req`: sample 0 is the scenario itself;
@@ -148,8 +163,14 @@ pub struct RunResult {
     pub sample: Sample,
     /// The probe's measurements (`None` when the run stopped: see `error`).
     pub probe: Option<ProbeResult>,
-    /// `max |τᵢ|` over the run.
+    /// `max |τᵢ|` of the commanded torque over the run.
     pub max_abs_torque: Option<Vec<f64>>,
+    /// Per coordinate, the fraction of the run's time saturated.
+    #[serde(default)]
+    pub saturated_fraction: Option<Vec<f64>>,
+    /// Per coordinate, the end of the last saturated step (s; 0: never).
+    #[serde(default)]
+    pub last_saturation: Option<Vec<f64>>,
     /// Why the run stopped (divergence, NaN, singular inertia).
     pub error: Option<String>,
     /// Time from which the run kept coarse steps ([`SweepOptions::settled_dt`]); `None`:
@@ -213,6 +234,8 @@ pub fn run_sample<G: GeneratedModel<N>, const N: usize>(
         disturbance_scale: s.disturbance_amplitude,
         disturbance_speed: s.disturbance_frequency,
         nominal_factor: Some(s.nominal_factor),
+        // Each run its own noise stream (the scenario's seed, offset by the sample index).
+        sensor_seed: Some(x.config.sensors.seed.wrapping_add(s.index as u64)),
     };
     let o = RunOptions {
         record: false,
@@ -223,6 +246,8 @@ pub fn run_sample<G: GeneratedModel<N>, const N: usize>(
             sample: s.clone(),
             probe: run.metrics.probe,
             max_abs_torque: Some(run.metrics.max_abs_torque),
+            saturated_fraction: Some(run.metrics.saturated_fraction),
+            last_saturation: Some(run.metrics.last_saturation),
             error: None,
             coarse_from: run.stats.coarse_from,
         },
@@ -230,6 +255,8 @@ pub fn run_sample<G: GeneratedModel<N>, const N: usize>(
             sample: s.clone(),
             probe: None,
             max_abs_torque: None,
+            saturated_fraction: None,
+            last_saturation: None,
             error: Some(e.to_string()),
             coarse_from: None,
         },

@@ -7,11 +7,17 @@
 //! `q(0) = 0` they share) or aggregate several (Case 2's peak torques are the maxima over
 //! its three initial states, as the paper quotes one set of maxima for Fig. 11).
 //!
+//! The runs are on [`REPRODUCE_MODEL`] (`paper_robot_l0`, joint 1 at Table 1's `L₀`) unless
+//! the request names another model ([`ReproduceRequest::model`], `--model paper_robot`).
+//!
 //! Acceptance (issue 4): with Table 2 gains, the Case 1 and Case 3 mean tracking errors and
 //! the Case 1 mean estimation errors are within ±25 % of the paper's values.
 
 use fxt_control::paper::PaperGains;
 use fxt_control::NftsmSurface;
+use fxt_sim::model::ModelHandle;
+use fxt_sim::request::{RequestError, ScenarioPatch};
+use fxt_sim::scenario::requirement::scenario_torque_limit;
 use fxt_sim::scenario::{self, RunError, Scenario, ScenarioRun};
 use fxt_sim::sim::Metrics;
 use rayon::prelude::*;
@@ -302,8 +308,8 @@ pub const ACCEPTANCE: &[(&str, &str)] = &[
 /// Tolerance of the acceptance checks (relative).
 pub const ACCEPTANCE_TOLERANCE: f64 = 0.25;
 
-/// The scenario of run `id` with `sets` applied.
-pub fn scenario(id: &str, sets: &[String]) -> Result<Scenario, RunError> {
+/// The scenario of run `id` with `patch` applied (its `model`, if set, replaces the file's).
+pub fn scenario(id: &str, patch: &ScenarioPatch) -> Result<Scenario, RunError> {
     let (_, text) = RUNS
         .iter()
         .find(|(r, _)| *r == id)
@@ -312,7 +318,7 @@ pub fn scenario(id: &str, sets: &[String]) -> Result<Scenario, RunError> {
             message: "no such run".into(),
         })?;
     let file = format!("verify/scenarios/{id}.toml");
-    let mut sc = Scenario::from_toml_with(text, &file, sets)?;
+    let mut sc = Scenario::from_toml_patched(text, &file, patch)?;
     if sc.name.is_none() {
         sc.name = Some(id.to_string());
     }
@@ -391,6 +397,55 @@ pub fn table2_e_star() -> ([f64; 3], [Option<f64>; 3]) {
     (slope, roots)
 }
 
+/// The model `verify reproduce` runs when the request names none: the paper's robot with
+/// joint 1 at Table 1's `L₀ = 1.0 m` from the base centre of mass, the reading whose steady
+/// mean torques match the paper's (10.08 / 8.079 / 8.004 against 10.104 / 8.081 / 8.007 N·m;
+/// `paper_robot`, with `d₀ = 0.5 m`, gives 8.82 for the base). The shipped scenarios, and
+/// every other command, keep `paper_robot` (docs/paper-reproduction.md, "The paper robot's
+/// geometry").
+pub const REPRODUCE_MODEL: &str = "paper_robot_l0";
+
+/// What `verify reproduce` is asked to run; the command line fills it (`ReproduceArgs`).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ReproduceRequest {
+    /// Only this case (1–4); `None`: all.
+    pub case: Option<u8>,
+    /// The model of every run (`--model`), replacing the scenarios' `paper_robot`;
+    /// `None`: [`REPRODUCE_MODEL`], unless the patch sets `model` itself.
+    pub model: Option<String>,
+    /// Changes to every run's scenario (`--set`); a `model` there is replaced by
+    /// [`Self::model`] when both are given.
+    pub patch: ScenarioPatch,
+    /// Keep each run's time series (for CSV and figures).
+    pub record: bool,
+    /// Run the simulations one after another (default: in parallel).
+    pub sequential: bool,
+}
+
+impl ReproduceRequest {
+    /// The patch of every run: [`Self::patch`] with [`Self::model`], checked to be a
+    /// generated model (an unknown name is one error listing the models there are).
+    fn run_patch(&self) -> Result<ScenarioPatch, RunError> {
+        let mut patch = self.patch.clone();
+        let patched = patch.model.is_some()
+            || patch
+                .sets
+                .iter()
+                .any(|s| s.split('=').next().map(str::trim) == Some("model"))
+            || patch.values.iter().any(|(k, _)| k == "model");
+        let model = match &self.model {
+            Some(m) => Some(m.as_str()),
+            None if patched => None,
+            None => Some(REPRODUCE_MODEL),
+        };
+        if let Some(m) = model {
+            ModelHandle::resolve(m).map_err(RequestError::from)?;
+            patch.model = Some(m.to_string());
+        }
+        Ok(patch)
+    }
+}
+
 /// Everything `verify reproduce` computes.
 #[derive(Clone, Debug)]
 pub struct Reproduction {
@@ -398,15 +453,14 @@ pub struct Reproduction {
     pub rows: Vec<Row>,
     /// The runs, by id.
     pub runs: BTreeMap<&'static str, ScenarioRun>,
+    /// The scenarios that ran, by id.
+    pub scenarios: BTreeMap<&'static str, Scenario>,
 }
 
 /// Runs the scenarios the selected rows need.
-pub fn reproduce(
-    case: Option<u8>,
-    sets: &[String],
-    record: bool,
-    parallel: bool,
-) -> Result<Reproduction, RunError> {
+pub fn reproduce(req: &ReproduceRequest) -> Result<Reproduction, RunError> {
+    let case = req.case;
+    let patch = req.run_patch()?;
     let rows: Vec<Row> = rows()
         .into_iter()
         .filter(|r| case.is_none() || case == Some(r.case))
@@ -425,12 +479,12 @@ pub fn reproduce(
     }
     let scenarios: Vec<(&'static str, Scenario)> = ids
         .iter()
-        .map(|id| scenario(id, sets).map(|s| (*id, s)))
+        .map(|id| scenario(id, &patch).map(|s| (*id, s)))
         .collect::<Result<_, _>>()?;
     let one = |(id, sc): &(&'static str, Scenario)| {
-        scenario::run(sc, &format!("verify/scenarios/{id}.toml"), record).map(|r| (*id, r))
+        scenario::run(sc, &format!("verify/scenarios/{id}.toml"), req.record).map(|r| (*id, r))
     };
-    let results: Vec<Result<(&'static str, ScenarioRun), RunError>> = if parallel {
+    let results: Vec<Result<(&'static str, ScenarioRun), RunError>> = if !req.sequential {
         scenarios.par_iter().map(one).collect()
     } else {
         scenarios.iter().map(one).collect()
@@ -440,7 +494,11 @@ pub fn reproduce(
         let (id, run) = r?;
         runs.insert(id, run);
     }
-    Ok(Reproduction { rows, runs })
+    Ok(Reproduction {
+        rows,
+        runs,
+        scenarios: scenarios.into_iter().collect(),
+    })
 }
 
 fn ratio(ours: &Option<Vec<f64>>, paper: Option<[f64; 3]>) -> Option<Vec<f64>> {
@@ -451,6 +509,26 @@ fn ratio(ours: &Option<Vec<f64>>, paper: Option<[f64; 3]>) -> Option<Vec<f64>> {
 }
 
 impl Reproduction {
+    /// The model the runs were on (the first run's; every run has the same).
+    pub fn model(&self) -> &str {
+        self.scenarios
+            .values()
+            .next()
+            .map_or(fxt_sim::model::DEFAULT_MODEL, |s| s.model.as_str())
+    }
+
+    /// The torque limit run `id`'s scenario states (`requirement.torque_limit`), for its
+    /// figures.
+    pub fn torque_limit(&self, id: &str) -> Result<Option<Vec<f64>>, RunError> {
+        match self.scenarios.get(id) {
+            Some(sc) => Ok(scenario_torque_limit(
+                sc,
+                &format!("verify/scenarios/{id}.toml"),
+            )?),
+            None => Ok(None),
+        }
+    }
+
     /// The acceptance checks that apply to the selected rows: `(row, metric, ratios, pass)`.
     pub fn acceptance(&self) -> Vec<(&'static str, &'static str, Vec<f64>, bool)> {
         let mut out = Vec::new();
@@ -558,7 +636,7 @@ impl Reproduction {
         let any = self.runs.values().next();
         json!({
                 "integrator": "rk4 (unless overridden)",
-                "model": "paper_robot",
+                "model": self.model(),
                 "coordinates": any.map(|r| r.coordinates.clone()).unwrap_or_default(),
                 "metric_definitions": {
                     "convergence_time": "last time |e_i| > 1e-3 (s)",
@@ -603,8 +681,9 @@ impl Reproduction {
             .map(|r| r.stats.wall_time.as_secs_f64())
             .sum();
         s.push_str(&format!(
-            "\n{} runs, {:.2} s of simulation wall time in total (metric definitions: `verify reproduce --json`).\n",
+            "\n{} runs on model {}, {:.2} s of simulation wall time in total (metric definitions: `verify reproduce --json`).\n",
             self.runs.len(),
+            self.model(),
             wall
         ));
         s

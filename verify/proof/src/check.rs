@@ -34,6 +34,7 @@ use crate::premise::{self, PremiseEstimate};
 use fxt_control::paper::PaperGains;
 use fxt_control::{GainCheck, GeneratedModel, NftsmSurface, Severity};
 use fxt_sim::gains_file::{self, GainFile, GainFileError};
+use fxt_sim::json::Explicit;
 use fxt_sim::model::{ModelHandle, ModelVisitor, UnknownModel};
 use fxt_sim::request::{RequestError, ScenarioRequest};
 use fxt_sim::scenario::{Experiment, Requirement, Scenario, ScenarioError};
@@ -49,6 +50,7 @@ pub struct Constraint {
     /// Verdict.
     pub ok: bool,
     /// The value checked.
+    #[serde(serialize_with = "fxt_sim::json::number")]
     pub value: f64,
     /// Requirement, with the consequence when it fails.
     pub detail: String,
@@ -69,18 +71,25 @@ pub struct SlidingEquilibrium {
     /// Coordinate.
     pub index: usize,
     /// `B₁`.
+    #[serde(serialize_with = "fxt_sim::json::number")]
     pub b1: f64,
     /// `2(g₂−1)/π`.
+    #[serde(serialize_with = "fxt_sim::json::number")]
     pub b1_limit: f64,
     /// `H₁` (after (14)).
+    #[serde(serialize_with = "fxt_sim::json::number")]
     pub h1: f64,
     /// `H₂`.
+    #[serde(serialize_with = "fxt_sim::json::number")]
     pub h2: f64,
     /// `K₁ + K₃H₁`: slope of `F` at 0.
+    #[serde(serialize_with = "fxt_sim::json::number")]
     pub origin_slope: f64,
     /// Root of `F` in `(0, ω_e)`, if the origin is repelling.
+    #[serde(serialize_with = "fxt_sim::json::option_number")]
     pub e_star: Option<f64>,
     /// `e(40 s)` of the sliding motion `ė = −F(e)` from `e(0) = 0.3`.
+    #[serde(serialize_with = "fxt_sim::json::number")]
     pub e_after_40s: f64,
     /// Plain-words consequence.
     pub explanation: String,
@@ -195,20 +204,20 @@ fn sliding_equilibrium<const N: usize>(g: &PaperGains<N>, i: usize) -> Option<Sl
              The fixed-time bounds T_e1, T_e2 only bring e to |e| < omega_e; inside, convergence to 0 needs K1 + K3*H1 > 0.",
             s.big_b1[i],
             if in_range { "<" } else { ">=" },
-            limit,
-            x.h1,
-            x.h2,
-            slope,
-            es,
-            e
+            Explicit(limit),
+            Explicit(x.h1),
+            Explicit(x.h2),
+            Explicit(slope),
+            Explicit(es),
+            Explicit(e)
         ),
         None => format!(
             "B1 = {} outside [0, 2(g2-1)/pi = {:.5}): H1 = {:.4}, H2 = {:.4}; K1 + K3*H1 = {:.4}{}",
             s.big_b1[i],
-            limit,
-            x.h1,
-            x.h2,
-            slope,
+            Explicit(limit),
+            Explicit(x.h1),
+            Explicit(x.h2),
+            Explicit(slope),
             if slope > 0.0 {
                 " > 0, so e = 0 is still attracting (K1 compensates), but the paper's proof does not cover it"
             } else {
@@ -402,20 +411,31 @@ pub fn check_experiment<G: GeneratedModel<N>, const N: usize>(
     let mut failures: Vec<String> = constraints
         .iter()
         .filter(|c| !c.ok)
-        .map(|c| format!("constraint {} (value {})", c.name, c.value))
+        .map(|c| format!("constraint {} (value {})", c.name, Explicit(c.value)))
         .collect();
     for (i, c) in chain.coordinates.iter().enumerate() {
+        // A bound that overflowed or does not exist proves nothing, budget or not.
+        if !c.settling_bound.is_finite() {
+            failures.push(format!(
+                "coordinate {i} ({}): no finite settling bound ({}): the bounds overflow or do not exist for these gains",
+                x.coordinates[i],
+                Explicit(c.settling_bound)
+            ));
+        }
         if !c.meets_accuracy {
             failures.push(format!(
                 "coordinate {i} ({}): region |e| <= {:.3e} misses the accuracy target {:.3e}",
-                x.coordinates[i], c.sliding_region, c.accuracy
+                x.coordinates[i],
+                Explicit(c.sliding_region),
+                Explicit(c.accuracy)
             ));
         }
         if let (Some(b), Some(met)) = (req.budget, &budget_met) {
             if !met[i] {
                 failures.push(format!(
                     "coordinate {i} ({}): settling bound {:.4} s exceeds the budget {b} s",
-                    x.coordinates[i], c.settling_bound
+                    x.coordinates[i],
+                    Explicit(c.settling_bound)
                 ));
             }
         }
@@ -531,6 +551,44 @@ pub fn merge_requirement<const N: usize>(sc: &mut Scenario, f: &GainFile<N>) {
             .torque_limit
             .clone()
             .map(|t| TorqueLimitSpec::Values(PerCoord::Each(t)));
+    }
+    merge_flown_loop(sc, r);
+}
+
+/// The gain file's loop and initial set fill what the scenario leaves unset: a control
+/// rate applies to a continuous scenario (the gains were certified in that loop; a
+/// scenario that states `simulation.mode = "sampled"` keeps its own rate).
+fn merge_flown_loop(sc: &mut Scenario, r: &fxt_sim::gains_file::RequirementRecord) {
+    use fxt_sim::scenario::{AccelKind, ModeKind, PerCoord};
+    let each = |v: &Option<Vec<f64>>| v.clone().map(PerCoord::Each);
+    if let (Some(hz), ModeKind::Continuous) = (r.control_rate, sc.simulation.mode) {
+        sc.simulation.mode = ModeKind::Sampled;
+        sc.simulation.rate_hz = hz;
+    }
+    if let (Some(hz), AccelKind::Plant) = (r.acceleration_cutoff_hz, sc.controller.acceleration) {
+        sc.controller.acceleration = AccelKind::Estimated;
+        sc.controller.acceleration_cutoff_hz = hz;
+    }
+    let sensors = &mut sc.sensors;
+    for (field, rec) in [
+        (&mut sensors.quantization, &r.quantization),
+        (&mut sensors.noise_q, &r.noise_q),
+        (&mut sensors.noise_qd, &r.noise_qd),
+    ] {
+        if field.is_none() {
+            *field = each(rec);
+        }
+    }
+    if sc.requirement.torque_rate_limit.is_none() {
+        sc.requirement.torque_rate_limit = each(&r.torque_rate_limit);
+    }
+    let set = &mut sc.initial_set;
+    if set.e_box.is_none() && r.initial_error.is_some() {
+        set.e_box = each(&r.initial_error);
+        set.limits = Some(false);
+    }
+    if set.qd_box.is_none() {
+        set.qd_box = each(&r.initial_rate);
     }
 }
 

@@ -318,8 +318,10 @@ fn number(v: &toml::Value) -> Option<f64> {
 /// The optional sections (module docs).
 pub const OPTIONAL_SECTIONS: [&str; 3] = ["constants", "premise", "requirement"];
 
-/// What a synthesised gain set was made for (`[requirement]`).
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+/// What a synthesised gain set was made for (`[requirement]`): the requirement, and the
+/// loop and initial set it was certified in, so that `verify certify --gains FILE` alone
+/// re-runs that loop.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 pub struct RequirementRecord {
     /// Settling budget (s).
     pub budget: Option<f64>,
@@ -327,7 +329,38 @@ pub struct RequirementRecord {
     pub accuracy: Option<Vec<f64>>,
     /// Torque limit per coordinate.
     pub torque_limit: Option<Vec<f64>>,
+    /// Actuator rate limit per coordinate (N·m/s).
+    pub torque_rate_limit: Option<Vec<f64>>,
+    /// Control rate (Hz) of the sampled loop; absent: the continuous-time ideal.
+    pub control_rate: Option<f64>,
+    /// Cutoff (Hz) of the `q̈` estimate fed to the observer; absent: the plant's `q̈`.
+    pub acceleration_cutoff_hz: Option<f64>,
+    /// Encoder quantization step per coordinate.
+    pub quantization: Option<Vec<f64>>,
+    /// Noise standard deviation on `q` per coordinate.
+    pub noise_q: Option<Vec<f64>>,
+    /// Noise standard deviation on `q̇` per coordinate.
+    pub noise_qd: Option<Vec<f64>>,
+    /// Half-widths of the initial box on `e(0)`; absent: the joint ranges.
+    pub initial_error: Option<Vec<f64>>,
+    /// Half-widths of the initial box on `q̇(0)`.
+    pub initial_rate: Option<Vec<f64>>,
 }
+
+/// The keys of `[requirement]`.
+pub const REQUIREMENT_KEYS: [&str; 11] = [
+    "budget",
+    "accuracy",
+    "torque_limit",
+    "torque_rate_limit",
+    "control_rate",
+    "acceleration_cutoff_hz",
+    "quantization",
+    "noise_q",
+    "noise_qd",
+    "initial_error",
+    "initial_rate",
+];
 
 /// A gain file with its optional sections.
 #[derive(Clone, Debug, PartialEq)]
@@ -340,6 +373,32 @@ pub struct GainFile<const N: usize> {
     pub premise: Option<DisturbanceBounds>,
     /// `[requirement]`.
     pub requirement: Option<RequirementRecord>,
+}
+
+/// The loop and initial set of experiment `x` as a `[requirement]` record (the
+/// requirement's own budget, accuracy and torque limit left unset): what a synthesised
+/// gain file records so that a certificate re-runs the same loop.
+pub fn flown_loop_record<const N: usize>(x: &crate::scenario::Experiment<N>) -> RequirementRecord {
+    use crate::scenario::AccelKind;
+    use crate::sim::ControlMode;
+    let sc = &x.scenario;
+    let nonzero = |v: &Vec<f64>| (!v.is_empty() && v.iter().any(|x| *x != 0.0)).then(|| v.clone());
+    let box_set = sc.initial_set.limits == Some(false);
+    RequirementRecord {
+        torque_rate_limit: x.requirement.torque_rate_limit.clone(),
+        control_rate: match x.config.mode {
+            ControlMode::Sampled { rate_hz } => Some(rate_hz),
+            ControlMode::Continuous => None,
+        },
+        acceleration_cutoff_hz: (sc.controller.acceleration == AccelKind::Estimated)
+            .then_some(sc.controller.acceleration_cutoff_hz),
+        quantization: nonzero(&x.config.sensors.quantization),
+        noise_q: nonzero(&x.config.sensors.noise_q),
+        noise_qd: nonzero(&x.config.sensors.noise_qd),
+        initial_error: box_set.then(|| x.requirement.initial_error.iter().map(|r| r[1]).collect()),
+        initial_rate: (!sc.initial_set.is_empty()).then(|| x.requirement.initial_velocity.clone()),
+        ..RequirementRecord::default()
+    }
 }
 
 /// Parses gain-file text for a model with `N` coordinates. `file` and `model` are used in
@@ -623,16 +682,25 @@ impl Optional<'_> {
     }
 
     fn requirement<const N: usize>(&self) -> Result<Option<RequirementRecord>, GainFileError> {
-        let Some(sec) = self.section("requirement", &["budget", "accuracy", "torque_limit"])?
-        else {
+        let Some(sec) = self.section("requirement", &REQUIREMENT_KEYS)? else {
             return Ok(None);
         };
+        let one = |key| -> Result<Option<f64>, GainFileError> {
+            Ok(self.values::<1>(sec, "requirement", key)?.map(|v| v[0]))
+        };
+        let each = |key| self.values::<N>(sec, "requirement", key);
         Ok(Some(RequirementRecord {
-            budget: self
-                .values::<1>(sec, "requirement", "budget")?
-                .map(|v| v[0]),
-            accuracy: self.values::<N>(sec, "requirement", "accuracy")?,
-            torque_limit: self.values::<N>(sec, "requirement", "torque_limit")?,
+            budget: one("budget")?,
+            accuracy: each("accuracy")?,
+            torque_limit: each("torque_limit")?,
+            torque_rate_limit: each("torque_rate_limit")?,
+            control_rate: one("control_rate")?,
+            acceleration_cutoff_hz: one("acceleration_cutoff_hz")?,
+            quantization: each("quantization")?,
+            noise_q: each("noise_q")?,
+            noise_qd: each("noise_qd")?,
+            initial_error: each("initial_error")?,
+            initial_rate: each("initial_rate")?,
         }))
     }
 }
@@ -788,14 +856,30 @@ pub fn file_to_toml<const N: usize>(f: &GainFile<N>, header: &[String]) -> Strin
             s,
             "\n[requirement]  # what these gains were synthesised for"
         );
-        if let Some(b) = r.budget {
-            let _ = writeln!(s, "budget = {}", fmt_number(b));
+        let numbers = [
+            ("budget", r.budget),
+            ("control_rate", r.control_rate),
+            ("acceleration_cutoff_hz", r.acceleration_cutoff_hz),
+        ];
+        for (k, v) in numbers {
+            if let Some(v) = v {
+                let _ = writeln!(s, "{k} = {}", fmt_number(v));
+            }
         }
-        if let Some(a) = &r.accuracy {
-            let _ = writeln!(s, "accuracy = {}", fmt_values(a));
-        }
-        if let Some(t) = &r.torque_limit {
-            let _ = writeln!(s, "torque_limit = {}", fmt_values(t));
+        let vectors = [
+            ("accuracy", &r.accuracy),
+            ("torque_limit", &r.torque_limit),
+            ("torque_rate_limit", &r.torque_rate_limit),
+            ("quantization", &r.quantization),
+            ("noise_q", &r.noise_q),
+            ("noise_qd", &r.noise_qd),
+            ("initial_error", &r.initial_error),
+            ("initial_rate", &r.initial_rate),
+        ];
+        for (k, v) in vectors {
+            if let Some(v) = v {
+                let _ = writeln!(s, "{k} = {}", fmt_values(v));
+            }
         }
     }
     s
@@ -856,7 +940,10 @@ mod tests {
             requirement: Some(RequirementRecord {
                 budget: Some(3.0),
                 accuracy: Some(vec![1e-3; 3]),
-                torque_limit: None,
+                control_rate: Some(1000.0),
+                quantization: Some(vec![6e-6; 3]),
+                initial_error: Some(vec![0.5, 0.5, 0.25]),
+                ..RequirementRecord::default()
             }),
         };
         let text = file_to_toml(&f, &[]);

@@ -10,6 +10,7 @@
 
 pub mod assumptions;
 pub mod gains_file;
+pub mod json;
 pub mod model;
 pub mod request;
 pub mod rng;

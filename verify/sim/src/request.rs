@@ -15,12 +15,14 @@ use crate::source::Source;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
-/// A torque limit as a front end states it: `urdf` (the URDF's `<limit effort>`) or
-/// numbers (one, or one per coordinate).
+/// A torque limit as a front end states it: `urdf` (the URDF's `<limit effort>`),
+/// `none`, or numbers (one, or one per coordinate).
 #[derive(Clone, Debug, PartialEq)]
 pub enum TorqueLimit {
     /// The URDF's effort limits.
     Urdf,
+    /// No actuator limit.
+    None,
     /// N·m or N: one value for every coordinate, or one per coordinate.
     Values(Vec<f64>),
 }
@@ -28,8 +30,10 @@ pub enum TorqueLimit {
 impl TorqueLimit {
     /// From the items of a comma-separated flag: `["urdf"]` or numbers.
     pub fn from_items(items: &[String]) -> Result<Self, String> {
-        if items.len() == 1 && items[0].trim() == "urdf" {
-            return Ok(Self::Urdf);
+        match items {
+            [x] if x.trim() == "urdf" => return Ok(Self::Urdf),
+            [x] if x.trim() == "none" => return Ok(Self::None),
+            _ => {}
         }
         items
             .iter()
@@ -38,7 +42,7 @@ impl TorqueLimit {
             .map(Self::Values)
             .map_err(|_| {
                 format!(
-                    "--torque-limit {}: expected numbers or `urdf`",
+                    "--torque-limit {}: expected numbers, `urdf` or `none`",
                     items.join(",")
                 )
             })
@@ -47,6 +51,7 @@ impl TorqueLimit {
     fn value(&self) -> toml::Value {
         match self {
             Self::Urdf => toml::Value::String("urdf".into()),
+            Self::None => toml::Value::String("none".into()),
             Self::Values(v) => per_coordinate_value(v),
         }
     }
@@ -117,6 +122,21 @@ pub struct ScenarioPatch {
     pub accuracy: Option<Vec<f64>>,
     /// `requirement.torque_limit`.
     pub torque_limit: Option<TorqueLimit>,
+    /// `requirement.torque_rate_limit` (N·m/s): one value or one per coordinate.
+    pub torque_rate_limit: Option<Vec<f64>>,
+    /// The control rate (Hz): `simulation.mode = "sampled"` at `simulation.rate_hz`.
+    pub control_rate: Option<f64>,
+    /// `sensors.quantization` (rad or m): one value or one per coordinate.
+    pub quantization: Option<Vec<f64>>,
+    /// `sensors.noise_q` (rad or m).
+    pub noise_q: Option<Vec<f64>>,
+    /// `sensors.noise_qd` (rad/s or m/s).
+    pub noise_qd: Option<Vec<f64>>,
+    /// Half-widths of the initial error box: `initial_set.e_box`, with
+    /// `initial_set.limits = false` (the box replaces the joint ranges).
+    pub initial_error: Option<Vec<f64>>,
+    /// Half-widths of the initial velocity box: `initial_set.qd_box`.
+    pub initial_rate: Option<Vec<f64>>,
 }
 
 impl ScenarioPatch {
@@ -156,8 +176,38 @@ impl ScenarioPatch {
             ),
         ]
         .into_iter()
+        .chain(self.loop_fields())
         .filter_map(|(k, v)| v.map(|v| (k, v)))
         .collect()
+    }
+
+    /// The flown loop's fields: control rate, sensors, rate limit, initial set.
+    fn loop_fields(&self) -> Vec<(&'static str, Option<toml::Value>)> {
+        let per = |v: &Option<Vec<f64>>| v.as_deref().map(per_coordinate_value);
+        let sampled = self
+            .control_rate
+            .map(|_| toml::Value::String("sampled".into()));
+        let no_limits = self
+            .initial_error
+            .as_ref()
+            .map(|_| toml::Value::Boolean(false));
+        vec![
+            ("simulation.mode", sampled),
+            (
+                "simulation.rate_hz",
+                self.control_rate.map(toml::Value::Float),
+            ),
+            ("sensors.quantization", per(&self.quantization)),
+            ("sensors.noise_q", per(&self.noise_q)),
+            ("sensors.noise_qd", per(&self.noise_qd)),
+            (
+                "requirement.torque_rate_limit",
+                per(&self.torque_rate_limit),
+            ),
+            ("initial_set.limits", no_limits),
+            ("initial_set.e_box", per(&self.initial_error)),
+            ("initial_set.qd_box", per(&self.initial_rate)),
+        ]
     }
 
     /// `true` when the patch changes nothing.

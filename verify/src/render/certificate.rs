@@ -1,6 +1,6 @@
 //! The text summary of a certificate (`verify certify`, `verify merge`).
 
-use fxt_certify::{Certificate, IntegratorCheck};
+use fxt_certify::{Certificate, IntegratorCheck, Kind};
 use std::fmt::Write;
 
 /// Human-readable summary.
@@ -19,15 +19,30 @@ pub fn certificate(c: &Certificate) -> String {
     s
 }
 
-/// The verdict, the requirement and the sweep.
+/// The verdict, the kind and the proof, the requirement and the sweep.
 fn write_identity(s: &mut String, c: &Certificate) {
-    let _ = writeln!(
-        s,
-        "certificate for model {} with gains {}: {}",
-        c.model,
-        c.gains_file,
-        if c.ok { "PASS" } else { "FAIL" }
-    );
+    let _ = match c.kind {
+        Kind::Certificate => writeln!(
+            s,
+            "certificate for model {} with gains {}: {}",
+            c.model,
+            c.gains_file,
+            if c.ok { "PASS" } else { "FAIL" }
+        ),
+        Kind::SimulationOnly => writeln!(
+            s,
+            "simulation-only report (kind simulation_only, not a certificate) for model {} with gains {}: no proof claims",
+            c.model, c.gains_file
+        ),
+    };
+    let _ = writeln!(s, "  proof: {}", c.proof_reason);
+    if !c.not_covered.is_empty() {
+        let _ = writeln!(
+            s,
+            "  not covered by the proof (measured only): {}",
+            c.not_covered.join("; ")
+        );
+    }
     let q = &c.requirement;
     let _ = writeln!(
         s,
@@ -48,32 +63,28 @@ fn write_identity(s: &mut String, c: &Certificate) {
     );
 }
 
-/// The table of phase bounds against measured maxima.
+/// The table of phase bounds against measured maxima (the measured maxima only for a
+/// simulation-only report).
 fn write_phases(s: &mut String, c: &Certificate) {
+    let (Some(pb), Some(bm)) = (&c.phase_bounds, &c.bound_to_measured) else {
+        for (name, m) in [
+            ("observer", &c.measured.observer),
+            ("reaching", &c.measured.reaching),
+            ("settling", &c.measured.settling),
+        ] {
+            let _ = writeln!(s, "  {name:<10} measured max (s): {}", fmt(m, 3, false));
+        }
+        return;
+    };
     let _ = writeln!(
         s,
         "  {:<10} {:>36} {:>36} {:>24}",
         "phase", "bound (s)", "measured max (s)", "bound / measured"
     );
     for (name, b, m, r) in [
-        (
-            "observer",
-            &c.phase_bounds.observer,
-            &c.measured.observer,
-            &c.bound_to_measured.observer,
-        ),
-        (
-            "reaching",
-            &c.phase_bounds.reaching,
-            &c.measured.reaching,
-            &c.bound_to_measured.reaching,
-        ),
-        (
-            "settling",
-            &c.phase_bounds.settling,
-            &c.measured.settling,
-            &c.bound_to_measured.settling,
-        ),
+        ("observer", &pb.observer, &c.measured.observer, &bm.observer),
+        ("reaching", &pb.reaching, &c.measured.reaching, &bm.reaching),
+        ("settling", &pb.settling, &c.measured.settling, &bm.settling),
     ] {
         let _ = writeln!(
             s,
@@ -90,13 +101,19 @@ fn write_guarantee(s: &mut String, c: &Certificate) {
     let g = &c.guarantee;
     let _ = writeln!(
         s,
-        "  guarantee: {} of {} runs violate; P(violation) <= {:.3e} at confidence {}{}",
+        "  guarantee: {} of {} random draws violate; P(violation) <= {:.3e} at confidence {}{} ({} fixed samples run, not counted{})",
         g.violations,
-        g.samples,
+        g.random_draws,
         g.violation_probability_bound,
         g.confidence,
         g.epsilon
-            .map_or(String::new(), |e| format!(" (target epsilon {e:e})"))
+            .map_or(String::new(), |e| format!(" (target epsilon {e:e})")),
+        g.samples - g.random_draws,
+        if g.deterministic_violations.is_empty() {
+            String::new()
+        } else {
+            format!("; violating: {:?}", g.deterministic_violations)
+        }
     );
 }
 
@@ -132,16 +149,25 @@ fn write_integrator_check(s: &mut String, ic: &IntegratorCheck) {
 /// The disturbance premise against its measurement, steady error and peak torque.
 fn write_premise_and_measured(s: &mut String, c: &Certificate) {
     let a = &c.assumptions;
-    let _ = writeln!(
-        s,
-        "  premise on t >= T_v + T_m, rate of T <= {}, jump <= {}: {} (measured {} and {}, worst ratio {:.3})",
-        fmt(&a.bounds.t_rate_max, 3, true),
-        fmt(&a.bounds.t_jump, 3, true),
-        if a.hold { "holds" } else { "FAILS" },
-        fmt(&c.measured.sup_t_rate, 3, true),
-        fmt(&c.measured.t_jump, 3, true),
-        a.worst_ratio
-    );
+    if c.kind == Kind::SimulationOnly {
+        let _ = writeln!(
+            s,
+            "  rate and jump of T measured (no premise condition): {} and {}",
+            fmt(&c.measured.sup_t_rate, 3, true),
+            fmt(&c.measured.t_jump, 3, true)
+        );
+    } else {
+        let _ = writeln!(
+            s,
+            "  premise on t >= T_v + T_m, rate of T <= {}, jump <= {}: {} (measured {} and {}, worst ratio {:.3})",
+            fmt(&a.bounds.t_rate_max, 3, true),
+            fmt(&a.bounds.t_jump, 3, true),
+            if a.hold { "holds" } else { "FAILS" },
+            fmt(&c.measured.sup_t_rate, 3, true),
+            fmt(&c.measured.t_jump, 3, true),
+            a.worst_ratio
+        );
+    }
     let _ = writeln!(
         s,
         "  steady mean |e|: {}",
@@ -149,8 +175,41 @@ fn write_premise_and_measured(s: &mut String, c: &Certificate) {
     );
     let _ = writeln!(
         s,
-        "  peak |tau|: {}",
+        "  peak commanded |tau|: {}",
         fmt(&c.measured.max_abs_torque, 3, true)
+    );
+    write_loop_and_saturation(s, c);
+}
+
+/// The loop that ran, the actuator limits and the saturation over the sweep.
+fn write_loop_and_saturation(s: &mut String, c: &Certificate) {
+    let l = &c.flown_loop;
+    let rate = l
+        .control_rate_hz
+        .map(|hz| format!(" at {hz} Hz"))
+        .unwrap_or_default();
+    let _ = writeln!(
+        s,
+        "  loop: {}{rate}; q'' for the observer: {}; quantization [{}]; noise q [{}], qd [{}]",
+        l.control,
+        l.acceleration,
+        fmt(&l.quantization, 2, true),
+        fmt(&l.noise_q, 2, true),
+        fmt(&l.noise_qd, 2, true)
+    );
+    let limit = if l.torque_limit.is_empty() {
+        "none".to_string()
+    } else {
+        fmt(&l.torque_limit, 3, true)
+    };
+    let sat = &c.saturation;
+    let _ = writeln!(
+        s,
+        "  torque limit: {limit}; saturated in {} of {} runs; largest saturated fraction {}; latest last saturation {} s",
+        sat.saturated_runs,
+        c.runs.len(),
+        fmt(&sat.max_fraction, 3, true),
+        fmt(&sat.latest_last_saturation, 3, false)
     );
 }
 

@@ -4,8 +4,12 @@ use fxt_proof::bounds;
 use fxt_proof::check::{CheckReport, Constraint};
 use std::fmt::Write as _;
 
-/// `x` with at most 6 decimals, trailing zeros trimmed.
+/// `x` with at most 6 decimals, trailing zeros trimmed; a non-finite `x` as the word of
+/// the JSON report ([`fxt_sim::json`]: `undefined`, `infinite`).
 fn short(x: f64) -> String {
+    if let Some(w) = fxt_sim::json::non_finite_word(x) {
+        return w.to_string();
+    }
     let s = format!("{x:.6}");
     if s.contains('.') {
         s.trim_end_matches('0').trim_end_matches('.').to_string()
@@ -16,7 +20,10 @@ fn short(x: f64) -> String {
 
 fn fmt_row(v: &[f64]) -> String {
     v.iter()
-        .map(|x| format!("{x:>12.5}"))
+        .map(|x| match fxt_sim::json::non_finite_word(*x) {
+            Some(w) => format!("{w:>12}"),
+            None => format!("{x:>12.5}"),
+        })
         .collect::<Vec<_>>()
         .join(" ")
 }

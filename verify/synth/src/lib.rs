@@ -457,6 +457,7 @@ pub fn synthesize<G: GeneratedModel<N>, const N: usize>(
         ));
     };
     validate(o)?;
+    below_minimum_time(x, budget)?;
     let mut t = *template;
     let notes = prepare_template(&mut t, &x.requirement.accuracy);
     let mut premise = estimate::<G, N>(x, &t, &o.constants);
@@ -502,12 +503,9 @@ pub fn synthesize<G: GeneratedModel<N>, const N: usize>(
         rounds.push(round);
         premise = raise(&premise, &measured_premise(&cert));
         source = format!("raised to the certificate's measured maxima x {MEASURED_MARGIN}");
-        if over_torque_limit(x, &cert) {
-            // More premise rounds do not lower the peak torque: stop and report it.
-            peaks = Some(cert.measured.max_abs_torque.clone());
-            last = Some((k, r));
-            break;
-        }
+        // The plant saturates at the limit, so a commanded peak above it is not a failure
+        // (the certificate's `after_saturation` proof); it is reported if synthesis fails.
+        peaks = over_torque_limit(x, &cert).then(|| cert.measured.max_abs_torque.clone());
         last = Some((k, r));
     }
     // The closest budget only where the program itself failed (not the certificate).
@@ -550,6 +548,7 @@ fn candidate_file<const N: usize>(
             budget: Some(budget),
             accuracy: Some(x.requirement.accuracy.clone()),
             torque_limit: x.requirement.torque_limit.clone(),
+            ..fxt_sim::gains_file::flown_loop_record(x)
         }),
     }
 }
@@ -594,6 +593,23 @@ fn measured_premise(cert: &Certificate) -> DisturbanceBounds {
         t_max: margin(&cert.measured.sup_t),
         t_rate_max: margin(&cert.measured.sup_t_rate),
         t_jump: margin(&cert.measured.t_jump),
+    }
+}
+
+/// Refuses a budget below the least time the actuators allow
+/// (`Requirement::minimum_time`): no gains can meet it.
+fn below_minimum_time<const N: usize>(x: &Experiment<N>, budget: f64) -> Result<(), SynthError> {
+    let Some(mt) = &x.requirement.minimum_time else {
+        return Ok(());
+    };
+    match mt.iter().enumerate().find(|(_, t)| **t > budget) {
+        Some((i, t)) => Err(SynthError::Option(format!(
+            "--budget {budget}: below the least time the actuators allow on coordinate {i} ({}): \
+             {t:.4} s to move through the initial set ({:?}) with the torque limit {:?} \
+             (requirement.minimum_time, a lower estimate: docs/bounds.md)",
+            x.coordinates[i], x.requirement.initial_error[i], x.requirement.torque_limit
+        ))),
+        None => Ok(()),
     }
 }
 

@@ -35,30 +35,42 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ChainCoordinate {
     /// Accuracy target `ε` (rad or m).
+    #[serde(serialize_with = "fxt_sim::json::number")]
     pub accuracy: f64,
     /// Start of the premise window `t_w` (s).
+    #[serde(serialize_with = "fxt_sim::json::number")]
     pub window_start: f64,
     /// `χ` on the window (Assumption 2).
+    #[serde(serialize_with = "fxt_sim::json::number")]
     pub t_rate_max: f64,
     /// Observer region `σ̄`.
+    #[serde(serialize_with = "fxt_sim::json::number")]
     pub observer_region: f64,
     /// Reaching region `θ`.
+    #[serde(serialize_with = "fxt_sim::json::number")]
     pub reaching_region: f64,
     /// Sliding region `ē`.
+    #[serde(serialize_with = "fxt_sim::json::number")]
     pub sliding_region: f64,
     /// `ē ≤ ε`.
     pub meets_accuracy: bool,
     /// `T_v`, tightest and exact (s).
+    #[serde(serialize_with = "fxt_sim::json::numbers")]
     pub observer_time: [f64; 2],
     /// `T_m`, tightest and exact (s).
+    #[serde(serialize_with = "fxt_sim::json::numbers")]
     pub reaching_time: [f64; 2],
     /// `T_e` to `ε`, tightest and exact (s).
+    #[serde(serialize_with = "fxt_sim::json::numbers")]
     pub sliding_time: [f64; 2],
     /// `∫_ε^{ω_e} dx/(η_s F(x))`, included in `sliding_time` (s).
+    #[serde(serialize_with = "fxt_sim::json::number")]
     pub inner_time: f64,
     /// `t_w + T_v + T_m + T_e`, tightest (s).
+    #[serde(serialize_with = "fxt_sim::json::number")]
     pub settling_bound: f64,
     /// The same with the exact least bounds (s).
+    #[serde(serialize_with = "fxt_sim::json::number")]
     pub settling_bound_exact: f64,
 }
 

@@ -35,14 +35,19 @@ use serde::Serialize;
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Comparison {
     /// Linear coefficient `a ≥ 0`.
+    #[serde(serialize_with = "fxt_sim::json::number")]
     pub a: f64,
     /// Coefficient `b > 0` of the high power.
+    #[serde(serialize_with = "fxt_sim::json::number")]
     pub b: f64,
     /// High power `p > 1`.
+    #[serde(serialize_with = "fxt_sim::json::number")]
     pub p: f64,
     /// Coefficient `c > 0` of the low power.
+    #[serde(serialize_with = "fxt_sim::json::number")]
     pub c: f64,
     /// Low power `q < 1`.
+    #[serde(serialize_with = "fxt_sim::json::number")]
     pub q: f64,
 }
 

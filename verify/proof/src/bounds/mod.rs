@@ -50,12 +50,16 @@ pub struct FormBound {
     /// The comparison system that `tightest` and `exact` are computed on.
     pub system: Comparison,
     /// The printed formula for this form.
+    #[serde(serialize_with = "fxt_sim::json::number")]
     pub as_printed: f64,
     /// The printed formula with its misprints fixed.
+    #[serde(serialize_with = "fxt_sim::json::number")]
     pub corrected: f64,
     /// `system.tightest()`.
+    #[serde(serialize_with = "fxt_sim::json::number")]
     pub tightest: f64,
     /// `system.least_bound()`.
+    #[serde(serialize_with = "fxt_sim::json::number")]
     pub exact: f64,
 }
 
@@ -79,12 +83,16 @@ pub struct PhaseBound {
     /// Equations the bound comes from.
     pub equations: &'static str,
     /// 1. The formula as printed (negative values reveal the misprints).
+    #[serde(serialize_with = "fxt_sim::json::numbers")]
     pub as_printed: Vec<f64>,
     /// 2. The printed formula corrected (signs and labels fixed, pairing kept).
+    #[serde(serialize_with = "fxt_sim::json::numbers")]
     pub corrected: Vec<f64>,
     /// 3. The best closed form of the split family on the same systems.
+    #[serde(serialize_with = "fxt_sim::json::numbers")]
     pub tightest: Vec<f64>,
     /// 4. The exact least bound `T*` of the same systems.
+    #[serde(serialize_with = "fxt_sim::json::numbers")]
     pub exact: Vec<f64>,
     /// Per coordinate, the forms combined by `max` (one form for the sliding phase).
     pub forms: Vec<Vec<FormBound>>,
@@ -178,12 +186,16 @@ pub struct Settling {
     /// Definition.
     pub definition: &'static str,
     /// From the printed formulas (meaningless where they are negative).
+    #[serde(serialize_with = "fxt_sim::json::numbers")]
     pub as_printed: Vec<f64>,
     /// From the corrected formulas.
+    #[serde(serialize_with = "fxt_sim::json::numbers")]
     pub corrected: Vec<f64>,
     /// From the tightest closed forms.
+    #[serde(serialize_with = "fxt_sim::json::numbers")]
     pub tightest: Vec<f64>,
     /// From the exact least bounds.
+    #[serde(serialize_with = "fxt_sim::json::numbers")]
     pub exact: Vec<f64>,
 }
 
@@ -231,18 +243,25 @@ pub fn bounds<const N: usize>(g: &PaperGains<N>, k: &ProofConstants) -> Bounds {
 pub struct Regions {
     /// `|σ| = |T̂ − T|` after `T_v`: the direct system's region with `χ`
     /// ([`observer::sigma_region`]) plus `2δ` ([`PREMISE_TIME_SCALE`]).
+    #[serde(serialize_with = "fxt_sim::json::numbers")]
     pub observer_sigma: Vec<f64>,
     /// (A18) of the paper's argument (`Π_s` at `|χ̃| = χ`), for comparison.
+    #[serde(serialize_with = "fxt_sim::json::numbers")]
     pub observer_sigma_paper: Vec<f64>,
     /// `Π_s` of (A10) at `|χ̃| = χ`.
+    #[serde(serialize_with = "fxt_sim::json::numbers")]
     pub pi_s: Vec<f64>,
     /// (34) with the residual after the observer, `Π = |s|·observer_sigma`.
+    #[serde(serialize_with = "fxt_sim::json::numbers")]
     pub reaching_s: Vec<f64>,
     /// (34) with `Π = |s|·χ̄` (the paper's `Πᵢ = sᵢTᵢ`, no observer), at its fixed point.
+    #[serde(serialize_with = "fxt_sim::json::numbers")]
     pub reaching_s_without_observer: Vec<f64>,
     /// `|e|` after `T_e` with `θ_s = reaching_s` ([`sliding::sliding_region`]).
+    #[serde(serialize_with = "fxt_sim::json::numbers")]
     pub sliding_e: Vec<f64>,
     /// (42) as printed with `θ_s = reaching_s` (capped at `ω_e`).
+    #[serde(serialize_with = "fxt_sim::json::numbers")]
     pub sliding_e_printed: Vec<f64>,
     /// How each entry is obtained.
     pub notes: Vec<&'static str>,

@@ -91,6 +91,10 @@ pub enum RunError {
         #[source]
         source: Box<SimError>,
     },
+    /// A run that passed every check produced a non-finite figure of merit or recorded
+    /// value: the output is refused rather than written as `NaN`, `inf` or `null`.
+    #[error(transparent)]
+    NonFinite(Box<NonFiniteOutput>),
     /// The request could not be resolved (a model that contradicts the scenario's).
     #[error(transparent)]
     Request(Box<crate::request::RequestError>),
@@ -102,6 +106,27 @@ pub enum RunError {
         /// What failed.
         message: String,
     },
+}
+
+/// What [`RunError::NonFinite`] reports: the scenario, the model, the value and the run's
+/// last state.
+#[derive(Debug, thiserror::Error)]
+#[error("{name}: model {model}: {what} = {value} is not finite (the run ended at t = {t:.6} s, q = {q:?}, qd = {qd:?}); the output is withheld")]
+pub struct NonFiniteOutput {
+    /// Scenario name.
+    pub name: String,
+    /// Model name.
+    pub model: String,
+    /// The value, e.g. `metrics.peak_torque[1]` or `series.T_hat[t = 0.25, 2]`.
+    pub what: String,
+    /// Its value.
+    pub value: f64,
+    /// Time of the run's last state.
+    pub t: f64,
+    /// The run's last state: positions.
+    pub q: Vec<f64>,
+    /// Velocities.
+    pub qd: Vec<f64>,
 }
 
 impl From<crate::request::RequestError> for RunError {

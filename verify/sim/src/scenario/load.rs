@@ -174,6 +174,8 @@ impl Scenario {
             },
             probe: None,
             settled_dt: None,
+            actuators: Default::default(),
+            sensors: Default::default(),
         }
     }
 }
@@ -205,6 +207,18 @@ fn validate_simulation(file: &str, s: &SimulationSpec, duration: f64) -> Result<
         return invalid(file, "simulation.dt", &s.dt, "must not exceed duration");
     }
     positive(file, "simulation.rate_hz", s.rate_hz)?;
+    let steps = crate::sim::MAX_STEPS;
+    if s.integrator == IntegratorKind::Rk4 && duration / s.dt > steps {
+        let why = format!(
+            "gives {:e} steps over duration = {duration} s; at most {steps:e} (sim::MAX_STEPS)",
+            duration / s.dt
+        );
+        return invalid(file, "simulation.dt", &s.dt, &why);
+    }
+    if s.mode == ModeKind::Sampled && duration * s.rate_hz > steps {
+        let why = format!("gives {:e} control samples over duration = {duration} s; at most {steps:e} (sim::MAX_STEPS)", duration * s.rate_hz);
+        return invalid(file, "simulation.rate_hz", &s.rate_hz, &why);
+    }
     positive(file, "simulation.record_interval", s.record_interval)?;
     for (f, v) in [
         ("simulation.rtol", s.rtol),

@@ -67,12 +67,13 @@
 mod errors;
 mod gains;
 mod load;
+pub mod minimum_time;
 pub mod requirement;
 mod run;
 mod schema;
 pub mod signals;
 
-pub use errors::{PerCoord, RunError, ScenarioError};
+pub use errors::{NonFiniteOutput, PerCoord, RunError, ScenarioError};
 pub use gains::{default_gains, ResolvedGains};
 pub use load::{absolute, apply_set, set_value};
 pub use requirement::Requirement;

@@ -70,6 +70,8 @@ pub struct Perturbation<const N: usize> {
     pub disturbance_speed: f64,
     /// Nominal factor `f` instead of the scenario's.
     pub nominal_factor: Option<f64>,
+    /// Seed of the measurement noise instead of the scenario's `sensors.seed`.
+    pub sensor_seed: Option<u64>,
 }
 
 impl<const N: usize> Default for Perturbation<N> {
@@ -79,6 +81,7 @@ impl<const N: usize> Default for Perturbation<N> {
             disturbance_scale: 1.0,
             disturbance_speed: 1.0,
             nominal_factor: None,
+            sensor_seed: None,
         }
     }
 }
@@ -138,6 +141,32 @@ fn params_with(
         a[i] = *v;
     }
     Ok(Some(a))
+}
+
+/// `[sensors]` for `N` coordinates: every value finite and `>= 0`.
+fn sensors<const N: usize>(
+    s: &SensorSpec,
+    file: &str,
+) -> Result<crate::sim::Sensors, ScenarioError> {
+    let values = |v: &Option<PerCoord>, field: &str| -> Result<Vec<f64>, ScenarioError> {
+        let Some(v) = v else { return Ok(Vec::new()) };
+        let a = v.to_array::<N>(file, field)?;
+        if let Some((i, x)) = a.iter().enumerate().find(|(_, x)| **x < 0.0) {
+            return Err(ScenarioError::invalid(
+                file,
+                format!("{field}[{i}]"),
+                x,
+                "must be >= 0",
+            ));
+        }
+        Ok(a.to_vec())
+    };
+    Ok(crate::sim::Sensors {
+        quantization: values(&s.quantization, "sensors.quantization")?,
+        noise_q: values(&s.noise_q, "sensors.noise_q")?,
+        noise_qd: values(&s.noise_qd, "sensors.noise_qd")?,
+        seed: s.seed.unwrap_or(0),
+    })
 }
 
 fn gain_err(file: &str, e: GainError) -> ScenarioError {
@@ -220,6 +249,16 @@ impl<const N: usize> Experiment<N> {
         .sped_up(sc.disturbance.speed);
         let initial = initial_state::<N>(sc, file, &reference.reference(0.0))?;
         let requirement = Requirement::resolve::<G, N>(sc, file, &reference)?;
+        let mut config = sc.sim_config(false);
+        config.actuators = crate::sim::Actuators {
+            torque_limit: requirement.torque_limit.clone().unwrap_or_default(),
+            rate_limit: requirement.torque_rate_limit.clone().unwrap_or_default(),
+        };
+        config.sensors = sensors::<N>(&sc.sensors, file)?;
+        if let Err(crate::sim::SimError::Config(m)) = config.validate() {
+            let mode = format!("{:?}", sc.simulation.mode).to_lowercase();
+            return Err(ScenarioError::invalid(file, "simulation.mode", mode, m));
+        }
         Ok(Self {
             scenario: sc.clone(),
             file: file.to_string(),
@@ -227,7 +266,7 @@ impl<const N: usize> Experiment<N> {
             reference,
             disturbance,
             initial,
-            config: sc.sim_config(false),
+            config,
             requirement,
             coordinates: G::COORDINATES.iter().map(|c| c.name.to_string()).collect(),
             plant_params: params_with(
@@ -327,6 +366,16 @@ impl ModelVisitor for RunOn<'_> {
     fn visit<G: GeneratedModel<N>, const N: usize>(self) -> Self::Output {
         run_model::<G, N>(self.sc, self.file, self.o)
     }
+}
+
+/// The first non-finite recorded value, as `(series.signal[t = …, coordinate], value)`.
+fn series_non_finite(s: &TimeSeries) -> Option<(String, f64)> {
+    let n = s.n.max(1);
+    s.signals.iter().find_map(|sig| {
+        let (k, x) = sig.data.iter().enumerate().find(|(_, x)| !x.is_finite())?;
+        let t = s.t.get(k / n).copied().unwrap_or(f64::NAN);
+        Some((format!("series.{}[t = {t:.6}, {}]", sig.name, k % n), *x))
+    })
 }
 
 /// Runs a scenario on model `G` (which must be the model it names).
@@ -445,6 +494,9 @@ impl<const N: usize> Env<'_, N> {
             cfg.record_interval = Some(x.scenario.simulation.record_interval);
         }
         cfg.probe = self.o.probe.clone();
+        if let Some(seed) = self.p.sensor_seed {
+            cfg.sensors.seed = seed;
+        }
         let init = self.p.initial.unwrap_or(x.initial);
         let name = x.scenario.name().to_string();
         let out = sim::simulate(&cl, &init, &cfg).map_err(|source| RunError::Sim {
@@ -454,6 +506,22 @@ impl<const N: usize> Env<'_, N> {
         let coords: Vec<&str> = x.coordinates.iter().map(|s| s.as_str()).collect();
         let series =
             (!out.records.is_empty()).then(|| TimeSeries::from_records(&out.records, &coords));
+        let bad = out
+            .metrics
+            .first_non_finite()
+            .map(|(k, v)| (format!("metrics.{k}"), v))
+            .or_else(|| series.as_ref().and_then(series_non_finite));
+        if let Some((what, value)) = bad {
+            return Err(RunError::NonFinite(Box::new(NonFiniteOutput {
+                name,
+                model: x.scenario.model.clone(),
+                what,
+                value,
+                t: out.metrics.t_end,
+                q: out.final_state.0.to_vec(),
+                qd: out.final_state.1.to_vec(),
+            })));
+        }
         Ok(ScenarioRun {
             name,
             controller: ctrl.name().to_string(),

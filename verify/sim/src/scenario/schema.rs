@@ -59,6 +59,35 @@ pub struct Scenario {
     /// The initial states a certificate samples and the disturbance estimate covers.
     #[serde(default, skip_serializing_if = "InitialSetSpec::is_empty")]
     pub initial_set: InitialSetSpec,
+    /// What the controller measures (sampled mode).
+    #[serde(default, skip_serializing_if = "SensorSpec::is_empty")]
+    pub sensors: SensorSpec,
+}
+
+/// `[sensors]`: the measurement model of the sampled loop (`verify/sim` `Sensors`):
+/// encoder quantization of `q`, white Gaussian noise on `q` and `q̇`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensorSpec {
+    /// Encoder step (rad or m; a number or one per coordinate), e.g. `2π/2²⁰`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub quantization: Option<PerCoord>,
+    /// Standard deviation of the noise on `q` (rad or m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub noise_q: Option<PerCoord>,
+    /// Standard deviation of the noise on `q̇` (rad/s or m/s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub noise_qd: Option<PerCoord>,
+    /// Seed of the noise (default 0; a certificate gives each run its own stream).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seed: Option<u64>,
+}
+
+impl SensorSpec {
+    /// `true` if nothing is set.
+    pub fn is_empty(&self) -> bool {
+        *self == Self::default()
+    }
 }
 
 fn default_model() -> String {
@@ -86,6 +115,7 @@ impl Default for Scenario {
             output: OutputSpec::default(),
             requirement: RequirementSpec::default(),
             initial_set: InitialSetSpec::default(),
+            sensors: SensorSpec::default(),
         }
     }
 }
@@ -632,10 +662,15 @@ pub struct RequirementSpec {
     /// Accuracy `ε` (rad or m, per coordinate; default [`DEFAULT_ACCURACY`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub accuracy: Option<PerCoord>,
-    /// Torque limit `|τᵢ| ≤ τ̄ᵢ` (N·m or N), a number, one per coordinate, or `"urdf"` for
-    /// the URDF's `<limit effort>`; none by default.
+    /// Actuator limit `|τᵢ| ≤ τ̄ᵢ` (N·m or N) that the plant applies as `sat(τ)`: a
+    /// number, one per coordinate, `"urdf"` for the model's `<limit effort>` (and the
+    /// manifest's `[effort]`; every coordinate must have one), or `"none"`. Default: the
+    /// model's limits when every coordinate has one, else none.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub torque_limit: Option<TorqueLimitSpec>,
+    /// Actuator rate limit (N·m/s or N/s; sampled mode), a number or one per coordinate.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torque_rate_limit: Option<PerCoord>,
 }
 
 impl RequirementSpec {
@@ -648,22 +683,24 @@ impl RequirementSpec {
 /// Default accuracy target `ε` (rad or m): the paper's convergence criterion (Section 5.1).
 pub const DEFAULT_ACCURACY: f64 = 1e-3;
 
-/// A torque limit: numbers, or the URDF's effort limits.
+/// A torque limit: numbers, or a keyword.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
 pub enum TorqueLimitSpec {
-    /// `"urdf"`: the URDF's `<limit effort>` of each coordinate (all must state one).
+    /// `"urdf"` or `"none"`.
     Urdf(UrdfKeyword),
     /// A number or one per coordinate.
     Values(PerCoord),
 }
 
-/// The keyword `"urdf"`.
+/// The keywords of a torque limit.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum UrdfKeyword {
-    /// The URDF's value.
+    /// The model's `<limit effort>` of each coordinate (all must state one).
     Urdf,
+    /// No actuator limit (the paper's simulations).
+    None,
 }
 
 /// `[initial_set]`: the initial states a certificate samples (and the disturbance

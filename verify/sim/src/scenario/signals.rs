@@ -2,7 +2,8 @@
 //!
 //! **Defaults** (`kind = "model"`, what a scenario gets when it names no signal):
 //!
-//! * `paper_robot`: the paper's reference (44) and disturbance (45) — the paper's own
+//! * `paper_robot` and `paper_robot_l0` (the two readings of Table 1's base geometry,
+//!   [`PAPER_MODELS`]): the paper's reference (44) and disturbance (45) — the paper's own
 //!   experiment.
 //! * every other model, per coordinate `i` of `N` (phase `φᵢ = 2πi/N`, so the coordinates
 //!   do not move in lockstep):
@@ -23,6 +24,15 @@ use std::f64::consts::TAU;
 
 /// The model whose default scenario is the paper's experiment.
 pub const PAPER_MODEL: &str = "paper_robot";
+
+/// Every model whose default scenario is the paper's experiment: [`PAPER_MODEL`] and its
+/// variant with joint 1 at Table 1's `L₀ = 1.0 m` (docs/paper-reproduction.md).
+pub const PAPER_MODELS: &[&str] = &[PAPER_MODEL, "paper_robot_l0"];
+
+/// `true` for a model of [`PAPER_MODELS`] with 3 coordinates.
+fn is_paper_model(name: &str, n: usize) -> bool {
+    n == 3 && PAPER_MODELS.contains(&name)
+}
 
 /// Reference amplitude of the defaults (rad; m for prismatic joints: a tenth).
 pub const DEFAULT_REFERENCE_AMPLITUDE: f64 = 0.3;
@@ -59,7 +69,7 @@ fn paper_signal<const N: usize>(
 
 /// The default reference of model `G` (module docs).
 pub fn model_reference<G: GeneratedModel<N>, const N: usize>() -> Harmonic<N> {
-    if G::NAME == PAPER_MODEL && N == 3 {
+    if is_paper_model(G::NAME, N) {
         return paper_signal(&paper::REFERENCE, "", "").unwrap_or(Harmonic::ZERO);
     }
     let mut h = Harmonic::<N>::ZERO;
@@ -82,7 +92,7 @@ pub fn model_reference<G: GeneratedModel<N>, const N: usize>() -> Harmonic<N> {
 
 /// The default disturbance of model `G` for reference `r` (module docs).
 pub fn model_disturbance<G: GeneratedModel<N>, const N: usize>(r: &Harmonic<N>) -> Harmonic<N> {
-    if G::NAME == PAPER_MODEL && N == 3 {
+    if is_paper_model(G::NAME, N) {
         return paper_signal(&paper::DISTURBANCE, "", "").unwrap_or(Harmonic::ZERO);
     }
     let h0 = G::specialized().mass_matrix(&r.value(0.0));

@@ -26,6 +26,47 @@ pub enum ControlMode {
     },
 }
 
+/// The actuators: the plant applies `sat(τ)` per coordinate, optionally rate-limited.
+///
+/// Decision (docs/bounds.md, "Actuator limits"): the observer and the law's state are
+/// fed the *applied* torque, not the commanded one. FASMDOB then estimates the physical
+/// lumped disturbance `T` of (7) and nothing else, so `T̂` and the adaptive gain `χ̂` of
+/// (11) do not wind up while an actuator is saturated; the saturation excess acts on the
+/// sliding variable only while it lasts, and the fixed-time chain is applied from the last
+/// saturation instant (a certificate's `after_saturation` proof).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Actuators {
+    /// `τ̄ᵢ` (N·m or N), one per coordinate, `+∞` for an unlimited one; empty: no limit.
+    pub torque_limit: Vec<f64>,
+    /// `|τᵢ(t_k) − τᵢ(t_{k−1})| ≤ rᵢ·T_s` (N·m/s), sampled mode only, from `τ = 0` before
+    /// the first sample; empty: no rate limit.
+    pub rate_limit: Vec<f64>,
+}
+
+/// What the controller measures in sampled mode: `q` quantized by the encoder step after
+/// white Gaussian noise is added, `q̇` with white Gaussian noise. Empty vectors (or zeros)
+/// mean exact measurements.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Sensors {
+    /// Encoder step `Δᵢ` (rad or m): `q̃ᵢ = Δᵢ·round((qᵢ + nᵢ)/Δᵢ)`.
+    pub quantization: Vec<f64>,
+    /// Standard deviation of the noise on `q` (rad or m).
+    pub noise_q: Vec<f64>,
+    /// Standard deviation of the noise on `q̇` (rad/s or m/s).
+    pub noise_qd: Vec<f64>,
+    /// Seed of the noise (a certificate gives every run its own stream).
+    pub seed: u64,
+}
+
+impl Sensors {
+    /// Whether the measurements are exact.
+    pub fn is_exact(&self) -> bool {
+        [&self.quantization, &self.noise_q, &self.noise_qd]
+            .iter()
+            .all(|v| v.iter().all(|x| *x == 0.0))
+    }
+}
+
 /// Limits beyond which a run is declared divergent.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DivergenceBounds {
@@ -78,6 +119,10 @@ pub struct SimConfig {
     /// in the regions the loop is slow and `10⁻³` s reproduces the measured times, which
     /// all fall in the fine part (`certify::sweep` documents the comparison).
     pub settled_dt: Option<f64>,
+    /// Actuator saturation and rate limit.
+    pub actuators: Actuators,
+    /// Measurement model (sampled mode).
+    pub sensors: Sensors,
 }
 
 impl Default for SimConfig {
@@ -92,9 +137,17 @@ impl Default for SimConfig {
             bounds: DivergenceBounds::default(),
             probe: None,
             settled_dt: None,
+            actuators: Actuators::default(),
+            sensors: Sensors::default(),
         }
     }
 }
+
+/// The most fixed steps (RK4) or control samples a run may take: a step or a rate that
+/// needs more (`dt = 1e-300`, `rate_hz = 1e308`) is refused before the run, not left to
+/// run for years. At about a microsecond a step, 10⁹ steps are already a quarter of an
+/// hour; the paper's runs take 3·10⁵.
+pub const MAX_STEPS: f64 = 1e9;
 
 impl SimConfig {
     /// `Err` naming the first invalid setting.
@@ -111,12 +164,22 @@ impl SimConfig {
                 if !(dt.is_finite() && dt > 0.0 && dt <= self.duration) {
                     return bad(format!("dt = {dt} must be finite, > 0 and <= duration"));
                 }
+                if self.duration / dt > MAX_STEPS {
+                    return bad(format!(
+                        "dt = {dt} gives more than MAX_STEPS = {MAX_STEPS:e} steps"
+                    ));
+                }
             }
             Integrator::Dopri5(o) => o.validate().map_err(SimError::Config)?,
         }
         if let ControlMode::Sampled { rate_hz } = self.mode {
             if !(rate_hz.is_finite() && rate_hz > 0.0) {
                 return bad(format!("rate_hz = {rate_hz} must be finite and > 0"));
+            }
+            if self.duration * rate_hz > MAX_STEPS {
+                return bad(format!(
+                    "rate_hz = {rate_hz} gives more than MAX_STEPS = {MAX_STEPS:e} samples"
+                ));
             }
             let ts = 1.0 / rate_hz;
             if ts > self.duration {
@@ -144,6 +207,7 @@ impl SimConfig {
                 return bad(format!("settled_dt = {h} must be finite and >= dt = {dt}"));
             }
         }
+        self.validate_loop()?;
 
         let b = &self.bounds;
         for (name, v) in [
@@ -154,6 +218,66 @@ impl SimConfig {
             if v.is_nan() || v <= 0.0 {
                 return bad(format!("{name} = {v} must be > 0"));
             }
+        }
+        Ok(())
+    }
+}
+
+/// A setting's name, its values, the test each must pass, and why.
+type LoopCheck<'a> = (&'a str, &'a [f64], fn(f64) -> bool, &'a str);
+
+impl SimConfig {
+    /// Checks the actuator and sensor settings that do not depend on `N`.
+    fn validate_loop(&self) -> Result<(), SimError> {
+        let a = &self.actuators;
+        let z = &self.sensors;
+        let checks: [LoopCheck<'_>; 5] = [
+            (
+                "torque_limit",
+                &a.torque_limit,
+                |v| v > 0.0,
+                "must be > 0 (inf: no limit)",
+            ),
+            (
+                "torque_rate_limit",
+                &a.rate_limit,
+                |v| v.is_finite() && v > 0.0,
+                "must be finite and > 0",
+            ),
+            (
+                "quantization",
+                &z.quantization,
+                |v| v.is_finite() && v >= 0.0,
+                "must be finite and >= 0",
+            ),
+            (
+                "noise_q",
+                &z.noise_q,
+                |v| v.is_finite() && v >= 0.0,
+                "must be finite and >= 0",
+            ),
+            (
+                "noise_qd",
+                &z.noise_qd,
+                |v| v.is_finite() && v >= 0.0,
+                "must be finite and >= 0",
+            ),
+        ];
+        for (name, v, ok, why) in checks {
+            if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !ok(**x)) {
+                return Err(SimError::Config(format!("{name}[{i}] = {x}: {why}")));
+            }
+        }
+        let sampled = matches!(self.mode, ControlMode::Sampled { .. });
+        if !sampled && !a.rate_limit.is_empty() {
+            return Err(SimError::Config(
+                "a torque rate limit needs sampled mode (the rate is applied between control samples)".into(),
+            ));
+        }
+        if !sampled && !z.is_exact() {
+            return Err(SimError::Config(
+                "quantization and measurement noise need sampled mode (the controller measures at its samples)".into(),
+            ));
         }
         Ok(())
     }

@@ -95,12 +95,18 @@ pub enum SimError {
         #[source]
         source: SingularInertia,
     },
-    /// The state left the allowed region or became NaN/∞.
-    #[error("diverged at {at}: {reason}")]
+    /// The state left the allowed region or became NaN/∞, or the torque did: the run
+    /// stops at the step where it happened, reporting the last state that passed the
+    /// checks (all finite), not the one that failed.
+    #[error("diverged at t = {failed_at:.6} s: {reason}; last finite state: {at}")]
     Diverged {
-        /// Where.
+        /// The last state that passed the checks: the start of the failing step (for a
+        /// torque out of bounds, the state the torque was computed at).
         at: Box<StateReport>,
-        /// Which bound was violated, with the value.
+        /// Simulated time (s) at which the bound was crossed (the end of the failing
+        /// step; `at.t` for a torque).
+        failed_at: f64,
+        /// Which bound was violated, with the coordinate and its value.
         reason: String,
     },
     /// Invalid simulation settings (detected before the run starts).
@@ -112,15 +118,16 @@ impl SimError {
     /// The time at which the run stopped (`None` for configuration errors).
     pub fn time(&self) -> Option<f64> {
         match self {
+            SimError::Diverged { failed_at, .. } => Some(*failed_at),
             SimError::Control { at, .. }
             | SimError::PlantSingular { at, .. }
-            | SimError::NominalSingular { at, .. }
-            | SimError::Diverged { at, .. } => Some(at.t),
+            | SimError::NominalSingular { at, .. } => Some(at.t),
             SimError::Config(_) => None,
         }
     }
 
-    /// The state report, if the run had started.
+    /// The state report, if the run had started (for [`SimError::Diverged`], the last
+    /// finite state).
     pub fn report(&self) -> Option<&StateReport> {
         match self {
             SimError::Control { at, .. }
@@ -128,6 +135,39 @@ impl SimError {
             | SimError::NominalSingular { at, .. }
             | SimError::Diverged { at, .. } => Some(at.as_ref()),
             SimError::Config(_) => None,
+        }
+    }
+}
+
+impl StateReport {
+    /// `true` when the time and every value are finite.
+    pub fn is_finite(&self) -> bool {
+        let tau = self.tau.iter().flatten();
+        self.t.is_finite()
+            && self
+                .q
+                .iter()
+                .chain(&self.qd)
+                .chain(tau)
+                .all(|x| x.is_finite())
+    }
+}
+
+impl SimError {
+    /// `self`, failed inside the step from state `before` (finite, at its own time): if
+    /// the failure's own state is not finite, the run reports it as
+    /// [`SimError::Diverged`] from `before`, so that no report shows a non-finite state.
+    pub fn within_step(self, before: StateReport) -> SimError {
+        match self.report() {
+            Some(r) if !r.is_finite() => SimError::Diverged {
+                failed_at: r.t,
+                reason: format!(
+                    "a stage of the step from t = {:.6} s failed: {self}",
+                    before.t
+                ),
+                at: Box::new(before),
+            },
+            _ => self,
         }
     }
 }

@@ -47,11 +47,13 @@ where
             })
     }
 
-    /// Controller torque, plant acceleration and controller-state derivative at `(t, y)`.
+    /// Controller torque, plant acceleration (under `sat(τ)`) and controller-state
+    /// derivative (fed the applied torque) at `(t, y)`.
     #[inline]
     fn rhs(
         &self,
         sig: &mut Signals<N>,
+        act: &Actuation<N>,
         t: f64,
         y: &SimState<N, C::State>,
     ) -> Result<(SimState<N, C::State>, Stage<N>), SimError> {
@@ -61,7 +63,8 @@ where
             qd: y.qd,
         };
         let (r, d) = sig.at(t, self.reference, self.disturbance);
-        let tau = self.torque(&m, &r, &y.x)?;
+        let tau_cmd = self.torque(&m, &r, &y.x)?;
+        let tau = act.saturate(&tau_cmd);
         let qdd = self.plant_acceleration(t, &y.q, &y.qd, &tau, &d)?;
         let dx = self
             .controller
@@ -79,6 +82,7 @@ where
             Stage {
                 reference: r,
                 tau,
+                tau_cmd,
                 qdd,
             },
         ))
@@ -91,6 +95,7 @@ where
         dt: f64,
     ) -> Result<SimOutput<N>, SimError> {
         let mut mon = Monitor::new(self, cfg);
+        let act = Actuation::<N>::new(cfg)?;
         let mut y = initial_sim_state(self.controller, init, &(self.reference)(0.0));
         let fine_steps = (cfg.duration / dt).round().max(1.0) as usize;
         let mut evals = 0usize;
@@ -104,7 +109,7 @@ where
             if k >= fine_steps {
                 // The end state, sampled here so that a limit it crosses still rolls the
                 // coarse steps back.
-                let (_, st) = self.rhs(&mut sig, t, &y)?;
+                let (_, st) = self.rhs(&mut sig, &act, t, &y)?;
                 mon.sample(t, &y.q, &y.qd, &y.x, &st, 0.0)?;
             }
             let coarse_ok = mon.acc.probe_coarse_ok();
@@ -130,12 +135,13 @@ where
             let n = if coarse { stride.current() } else { 1 };
             let t_next = (k + n) as f64 * dt;
             let h = t_next - t;
-            let (k1, st) = self.rhs(&mut sig, t, &y)?;
+            let (k1, st) = self.rhs(&mut sig, &act, t, &y)?;
             mon.sample(t, &y.q, &y.qd, &y.x, &st, h)?;
             let mut f = |t: f64, y: &SimState<N, C::State>| {
                 evals += 1;
-                self.rhs(&mut sig, t, y).map(|(dy, _)| dy)
+                self.rhs(&mut sig, &act, t, y).map(|(dy, _)| dy)
             };
+            let before = y;
             y = match rk4_step(&mut f, t, &y, &k1, h) {
                 Ok(y) => y,
                 // A coarse step that fails (non-finite state) is rolled back like an exit.
@@ -143,9 +149,11 @@ where
                     mon.acc.mark_outside();
                     continue;
                 }
-                Err(e) => return Err(e),
+                Err(e) => {
+                    return Err(e.within_step(StateReport::new(t, &before.q, &before.qd, None)))
+                }
             };
-            match mon.check(t_next, &y.q, &y.qd, Some(&y.x)) {
+            match mon.check((t, &before.q, &before.qd), t_next, &y.q, &y.qd, Some(&y.x)) {
                 Err(_) if coarse => {
                     mon.acc.mark_outside();
                     continue;
@@ -172,6 +180,7 @@ where
         o: &Dopri5Options,
     ) -> Result<SimOutput<N>, SimError> {
         let mut mon = Monitor::new(self, cfg);
+        let act = Actuation::<N>::new(cfg)?;
         let mut y = initial_sim_state(self.controller, init, &(self.reference)(0.0));
         let t_end = cfg.duration;
         let evals = Cell::new(0usize);
@@ -179,10 +188,10 @@ where
         // after a trial step that is the FSAL stage at (t + h, y₅).
         let last: Cell<Option<Stage<N>>> = Cell::new(None);
         let mut sig = Signals::new();
-        let (mut k1, mut st) = self.rhs(&mut sig, 0.0, &y)?;
+        let (mut k1, mut st) = self.rhs(&mut sig, &act, 0.0, &y)?;
         let mut f = |t: f64, y: &SimState<N, C::State>| {
             evals.set(evals.get() + 1);
-            self.rhs(&mut sig, t, y).map(|(dy, st)| {
+            self.rhs(&mut sig, &act, t, y).map(|(dy, st)| {
                 last.set(Some(st));
                 dy
             })
@@ -208,11 +217,12 @@ where
                     let Some(next) = last.take() else {
                         return Err(SimError::Config("internal: FSAL stage missing".into()));
                     };
+                    let (t0, before) = (t, y);
                     t = if step == remaining { t_end } else { t + step };
                     y = trial.y;
                     k1 = trial.k7;
                     st = next;
-                    mon.check(t, &y.q, &y.qd, Some(&y.x))?;
+                    mon.check((t0, &before.q, &before.qd), t, &y.q, &y.qd, Some(&y.x))?;
                     stats.accepted += 1;
                     h = next_step(step, trial.err.clamp(1e-10, 1.0), err_prev, true).min(o.h_max);
                     if trial.err > 1.0 {
@@ -229,7 +239,7 @@ where
                     stats.rejected += 1;
                     h = (0.2 * step).max(o.h_min);
                 }
-                Err(e) => return Err(e),
+                Err(e) => return Err(e.within_step(StateReport::new(t, &y.q, &y.qd, None))),
             }
         }
         mon.sample(t, &y.q, &y.qd, &y.x, &st, 0.0)?;
@@ -253,6 +263,7 @@ where
     ) -> Result<SimOutput<N>, SimError> {
         let ctrl = self.controller;
         let mut mon = Monitor::new(self, cfg);
+        let mut act = Actuation::<N>::new(cfg)?;
         let ts = 1.0 / rate_hz;
         let samples = (cfg.duration * rate_hz).round().max(1.0) as usize;
         let source = ctrl.acceleration_source();
@@ -269,18 +280,20 @@ where
         };
         for k in 0..=samples {
             let t = k as f64 * ts;
-            let m = Measurement {
+            let m = act.measure(&Measurement {
                 t,
                 q: y.q,
                 qd: y.qd,
-            };
+            });
             let r = (self.reference)(t);
             let d = (self.disturbance)(t);
-            let tau = self.torque(&m, &r, &y.x)?;
+            let tau_cmd = self.torque(&m, &r, &y.x)?;
+            let tau = act.hold(&tau_cmd, ts);
             let qdd_plant = self.plant_acceleration(t, &y.q, &y.qd, &tau, &d)?;
             let st = Stage {
                 reference: r,
                 tau,
+                tau_cmd,
                 qdd: qdd_plant,
             };
             let w = if k == samples { 0.0 } else { ts };
@@ -289,7 +302,7 @@ where
                 break;
             }
             let qdd_obs = match (&mut estimator, source) {
-                (Some(est), _) => est.update(&y.qd, ts),
+                (Some(est), _) => est.update(&m.qd, ts),
                 (None, Some(AccelerationSource::Plant)) => qdd_plant,
                 _ => [0.0; N],
             };
@@ -304,15 +317,22 @@ where
                 qd: y.qd,
                 x: NoState,
             };
-            let p = match cfg.integrator {
-                Integrator::Rk4 { dt } => self.hold_rk4(&mut hold, p, &tau, t, ts, dt)?,
+            let held = match cfg.integrator {
+                Integrator::Rk4 { dt } => self.hold_rk4(&mut hold, p, &tau, t, ts, dt),
                 Integrator::Dopri5(o) => {
-                    self.hold_dopri5(&mut hold, p, &tau, t, (k + 1) as f64 * ts, ts, &o)?
+                    self.hold_dopri5(&mut hold, p, &tau, t, (k + 1) as f64 * ts, ts, &o)
                 }
             };
+            let p = held.map_err(|e| e.within_step(StateReport::new(t, &m.q, &m.qd, None)))?;
             y.q = p.q;
             y.qd = p.qd;
-            mon.check((k + 1) as f64 * ts, &y.q, &y.qd, Some(&y.x))?;
+            mon.check(
+                (t, &m.q, &m.qd),
+                (k + 1) as f64 * ts,
+                &y.q,
+                &y.qd,
+                Some(&y.x),
+            )?;
             hold.stats.control_samples += 1;
         }
         let mut stats = hold.stats;

@@ -387,6 +387,9 @@ pub struct MetricsAccumulator<const N: usize> {
     t_last: f64,
     samples: usize,
     probe: Option<Probe<N>>,
+    sat_time: [f64; N],
+    last_sat: [f64; N],
+    w_all: f64,
 }
 
 impl<const N: usize> MetricsAccumulator<N> {
@@ -416,7 +419,23 @@ impl<const N: usize> MetricsAccumulator<N> {
             has_estimate: false,
             t_last: 0.0,
             samples: 0,
+            sat_time: [0.0; N],
+            last_sat: [0.0; N],
+            w_all: 0.0,
         }
+    }
+
+    /// Saturation bookkeeping of one sample weighted by `w`: coordinate `i` is saturated
+    /// over the step when the applied torque differs from the commanded one.
+    #[inline]
+    pub fn push_saturation(&mut self, t: f64, commanded: &[f64; N], applied: &[f64; N], w: f64) {
+        for i in 0..N {
+            if commanded[i] != applied[i] {
+                self.sat_time[i] += w;
+                self.last_sat[i] = t + w;
+            }
+        }
+        self.w_all += w;
     }
 
     /// One sample at time `t`, weighted by `w` (the step that follows it).
@@ -539,6 +558,18 @@ impl<const N: usize> MetricsAccumulator<N> {
             t_end: self.t_last,
             samples: self.samples,
             probe: self.probe.as_ref().map(Probe::finish),
+            saturated_fraction: self
+                .sat_time
+                .iter()
+                .map(|s| {
+                    if self.w_all > 0.0 {
+                        s / self.w_all
+                    } else {
+                        0.0
+                    }
+                })
+                .collect(),
+            last_saturation: self.last_sat.to_vec(),
         }
     }
 }
@@ -555,7 +586,9 @@ pub struct Metrics {
     pub mean_abs_error: Option<Vec<f64>>,
     /// Max `|eᵢ|` over the error window (rad).
     pub max_abs_error: Option<Vec<f64>>,
-    /// Max `|τᵢ|` over the run (N·m).
+    /// Max of the commanded `|τᵢ|` over the run (N·m): what the law asks of the
+    /// actuators (the applied torque is `sat(τ)`, equal to it where
+    /// [`Self::saturated_fraction`] is 0).
     pub max_abs_torque: Vec<f64>,
     /// Signed `τᵢ` at the max (the paper quotes signed peaks).
     pub peak_torque: Vec<f64>,
@@ -575,6 +608,78 @@ pub struct Metrics {
     pub samples: usize,
     /// The certificate probe's measurements, if it ran.
     pub probe: Option<ProbeResult>,
+    /// Fraction of the run's time with coordinate `i` saturated (applied ≠ commanded).
+    pub saturated_fraction: Vec<f64>,
+    /// End of the last step with coordinate `i` saturated (s); 0 if it never was.
+    pub last_saturation: Vec<f64>,
+}
+
+impl Metrics {
+    /// The first non-finite value, as `(field[index], value)`: every figure of merit of a
+    /// run that passed the monitor's checks is finite, so one that is not is a bug or an
+    /// overflow that the run's output must not carry ([`crate::scenario::RunError::NonFinite`]).
+    pub fn first_non_finite(&self) -> Option<(String, f64)> {
+        let p = self.probe.as_ref();
+        let fields: [(&str, Option<&Vec<f64>>); 16] = [
+            ("convergence_time", Some(&self.convergence_time)),
+            ("mean_abs_error", self.mean_abs_error.as_ref()),
+            ("max_abs_error", self.max_abs_error.as_ref()),
+            ("max_abs_torque", Some(&self.max_abs_torque)),
+            ("peak_torque", Some(&self.peak_torque)),
+            ("peak_torque_time", Some(&self.peak_torque_time)),
+            ("mean_abs_torque", self.mean_abs_torque.as_ref()),
+            (
+                "observer_convergence_time",
+                self.observer_convergence_time.as_ref(),
+            ),
+            (
+                "mean_abs_estimation_error",
+                self.mean_abs_estimation_error.as_ref(),
+            ),
+            ("probe.settling_time", p.map(|p| &p.settling_time)),
+            (
+                "probe.observer_time",
+                p.and_then(|p| p.observer_time.as_ref()),
+            ),
+            (
+                "probe.reaching_time",
+                p.and_then(|p| p.reaching_time.as_ref()),
+            ),
+            ("probe.sup_t", p.map(|p| &p.sup_t)),
+            ("probe.sup_t_rate", p.map(|p| &p.sup_t_rate)),
+            ("probe.t_jump", p.map(|p| &p.t_jump)),
+            (
+                "probe.sup_t_rate_pointwise",
+                p.map(|p| &p.sup_t_rate_pointwise),
+            ),
+        ];
+        let steady = p.into_iter().flat_map(|p| {
+            [
+                (
+                    "probe.steady_mean_abs_error",
+                    p.steady_mean_abs_error.as_ref(),
+                ),
+                (
+                    "probe.steady_max_abs_error",
+                    p.steady_max_abs_error.as_ref(),
+                ),
+                (
+                    "probe.steady_mean_abs_torque",
+                    p.steady_mean_abs_torque.as_ref(),
+                ),
+            ]
+        });
+        let t_end = [("t_end", vec![self.t_end])];
+        fields
+            .into_iter()
+            .chain(steady)
+            .filter_map(|(k, v)| v.map(|v| (k, v.as_slice())))
+            .chain(t_end.iter().map(|(k, v)| (*k, v.as_slice())))
+            .find_map(|(k, v)| {
+                let (i, x) = v.iter().enumerate().find(|(_, x)| !x.is_finite())?;
+                Some((format!("{k}[{i}]"), *x))
+            })
+    }
 }
 
 #[cfg(test)]
@@ -613,6 +718,32 @@ mod tests {
         assert_eq!(m.max_abs_torque, vec![2.0]);
         assert_eq!(m.observer_convergence_time, Some(vec![1.5]));
         assert!((m.mean_abs_estimation_error.unwrap()[0] - 0.125).abs() < 1e-12);
+    }
+
+    /// The output guard names the first non-finite figure of merit, with its index.
+    #[test]
+    fn first_non_finite_names_the_field_and_index() {
+        let windows = MetricWindows {
+            error: (0.0, 1.0),
+            torque: (0.0, 1.0),
+            estimation: (0.0, 1.0),
+            error_threshold: 0.5,
+            estimation_threshold: 0.1,
+        };
+        let mut acc = MetricsAccumulator::<2>::new(windows);
+        acc.push(0.0, &[1.0, 0.0], &[2.0, -1.0], None, 0.5);
+        acc.push(0.5, &[0.0, 0.0], &[1.0, 1.0], None, 0.0);
+        let mut m = acc.finish();
+        assert_eq!(m.first_non_finite(), None);
+        m.peak_torque[1] = f64::INFINITY;
+        assert_eq!(
+            m.first_non_finite(),
+            Some(("peak_torque[1]".to_string(), f64::INFINITY))
+        );
+        m.convergence_time[0] = f64::NAN;
+        let (field, v) = m.first_non_finite().unwrap();
+        assert_eq!(field, "convergence_time[0]");
+        assert!(v.is_nan());
     }
 
     /// The guard is crossed by the first sample that takes the rate or the jump of `T`

@@ -54,6 +54,7 @@
 //! `H₀`, non-finite values), a singular plant inertia, or a singular nominal model stop
 //! the run with a [`SimError`] carrying the time and the state. Nothing panics.
 
+mod actuation;
 mod coarse;
 mod config;
 pub mod error;
@@ -63,7 +64,9 @@ mod monitor;
 pub mod ode;
 pub mod series;
 
-pub use config::{ControlMode, DivergenceBounds, Integrator, SimConfig};
+pub use config::{
+    Actuators, ControlMode, DivergenceBounds, Integrator, Sensors, SimConfig, MAX_STEPS,
+};
 pub use error::{SimError, StateReport};
 pub use metrics::{
     CoarseGuard, MetricWindows, Metrics, MetricsAccumulator, ProbeConfig, ProbeResult, RateMeter,
@@ -71,6 +74,7 @@ pub use metrics::{
 pub use ode::{Dopri5Options, OdeState};
 pub use series::{Record, TimeSeries};
 
+use actuation::Actuation;
 use coarse::{Checkpoint, CoarseStride};
 use fxt_control::{
     AccelerationEstimator, AccelerationSource, Controller, Dynamics, Measurement, NoState,
@@ -192,7 +196,10 @@ fn t_hat_indices<const N: usize, X: StateVector>() -> Option<[usize; N]> {
 
 struct Stage<const N: usize> {
     reference: Reference<N>,
+    /// Applied torque `sat(τ)` (what the plant and the observer get).
     tau: [f64; N],
+    /// The law's commanded torque `τ`.
+    tau_cmd: [f64; N],
     qdd: [f64; N],
 }
 

@@ -79,14 +79,15 @@ where
         st: &Stage<N>,
         w: f64,
     ) -> Result<(), SimError> {
-        let tau = &st.tau;
-        if let Some((i, v)) = tau
+        let (tau, tau_cmd) = (&st.tau, &st.tau_cmd);
+        if let Some((i, v)) = tau_cmd
             .iter()
             .enumerate()
             .find(|(_, v)| v.is_nan() || v.abs() > self.cfg.bounds.max_abs_tau)
         {
             return Err(SimError::Diverged {
-                at: StateReport::boxed(t, q, qd, Some(tau)),
+                at: StateReport::boxed(t, q, qd, Some(tau_cmd)),
+                failed_at: t,
                 reason: format!(
                     "|tau[{i}]| = {v:e} exceeds max_abs_tau = {:e}",
                     self.cfg.bounds.max_abs_tau
@@ -117,7 +118,8 @@ where
             }
             v
         });
-        self.acc.push(t, &e, tau, est.as_ref(), w);
+        self.acc.push(t, &e, tau_cmd, est.as_ref(), w);
+        self.acc.push_saturation(t, tau_cmd, tau, w);
         if self.acc.probe_wants_s() {
             let m = Measurement { t, q: *q, qd: *qd };
             let s = self.cl.controller.sliding_variable(&m, &r, x);
@@ -150,10 +152,14 @@ where
         Ok(())
     }
 
-    /// The state after a step must be finite and bounded.
+    /// The state `(q, q̇, x)` at time `t`, after a step from `before` (time, `q`, `q̇`:
+    /// the last state that passed), must be finite and bounded. The error reports
+    /// `before` as the last finite state, `t` as the time of failure, and the coordinate
+    /// and value that failed.
     #[inline]
     pub(super) fn check(
         &self,
+        before: (f64, &[f64; N], &[f64; N]),
         t: f64,
         q: &[f64; N],
         qd: &[f64; N],
@@ -162,7 +168,8 @@ where
         let b = &self.cfg.bounds;
         let fail = |reason: String| {
             Err(SimError::Diverged {
-                at: StateReport::boxed(t, q, qd, None),
+                at: StateReport::boxed(before.0, before.1, before.2, None),
+                failed_at: t,
                 reason,
             })
         };

@@ -24,9 +24,15 @@ pub struct CertifyArgs {
     #[arg(long, default_value_t = certify::CONFIDENCE, allow_negative_numbers = true)]
     pub confidence: f64,
     /// Run as many samples as zero violations need to certify a violation probability of
-    /// at most this, at `--confidence` (ceil(ln beta / ln(1 - epsilon))).
+    /// at most this, at `--confidence`: ceil(ln beta / ln(1 - epsilon)) random draws plus
+    /// the 3 fixed samples, which the bound does not count.
     #[arg(long, allow_negative_numbers = true)]
     pub epsilon: Option<f64>,
+    /// For a set-up outside the proof (an observer other than FASMDOB, the as-printed
+    /// observer surface), run the sweep as a report of kind `simulation_only` (no proof
+    /// claims, `ok: false`, exit 1) instead of refusing it.
+    #[arg(long)]
+    pub allow_simulation_only: bool,
     /// Seed of the sample generator.
     #[arg(long, default_value_t = SweepRequest::default().seed)]
     pub seed: u64,
@@ -89,6 +95,7 @@ impl CertifyArgs {
                 HorizonArg::Scenario => Horizon::Scenario,
             },
             settled_dt: self.settled_dt,
+            allow_simulation_only: self.allow_simulation_only,
         };
         Ok(CertifyRequest {
             scenario,
@@ -99,7 +106,8 @@ impl CertifyArgs {
     }
 }
 
-/// `verify certify`: `Ok(false)` when the certificate fails.
+/// `verify certify`: `Ok(false)` when the certificate fails or is a simulation-only
+/// report (its `ok` is false).
 pub fn certify_command(a: &CertifyArgs) -> Result<bool, Box<dyn std::error::Error>> {
     let c = a.request()?.run(&ProgressBar::default())?;
     certify::write_atomic(&a.out, &c)?;

@@ -25,32 +25,105 @@ pub struct ScenarioArgs {
     /// Accuracy target (rad or m): one value or one per coordinate (`requirement.accuracy`).
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub accuracy: Option<Vec<f64>>,
-    /// Torque limit (N m or N): one value, one per coordinate, or `urdf` for the URDF's
-    /// <limit effort> (`requirement.torque_limit`).
+    /// The loop that flies: actuators, control rate, sensors, initial set.
+    #[command(flatten)]
+    pub flown: LoopArgs,
+}
+
+/// The flown loop's flags (shared by `simulate`, `check`, `certify` and `synthesize`).
+#[derive(clap::Args, Clone, Debug, Default)]
+pub struct LoopArgs {
+    /// Actuator limit (N m or N) the plant applies as sat(tau): one value, one per
+    /// coordinate, `urdf` for the model's <limit effort>, or `none`
+    /// (`requirement.torque_limit`; default: the model's limits where all are stated).
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub torque_limit: Option<Vec<String>>,
+    /// Actuator rate limit (N m/s), sampled loop only (`requirement.torque_rate_limit`).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    pub torque_rate_limit: Option<Vec<f64>>,
+    /// Control rate (Hz): zero-order hold at this rate (`simulation.mode = "sampled"`,
+    /// `simulation.rate_hz`).
+    #[arg(long, value_name = "HZ")]
+    pub control_rate: Option<f64>,
+    /// Encoder quantization step of q (rad or m): one value or one per coordinate
+    /// (`sensors.quantization`).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        value_name = "STEP"
+    )]
+    pub quantization: Option<Vec<f64>>,
+    /// Standard deviation of the white noise on q (`sensors.noise_q`).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        value_name = "SIGMA"
+    )]
+    pub noise_q: Option<Vec<f64>>,
+    /// Standard deviation of the white noise on qd (`sensors.noise_qd`).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        value_name = "SIGMA"
+    )]
+    pub noise_qd: Option<Vec<f64>>,
+    /// Half-widths of the initial box on e(0): one value or one per coordinate
+    /// (`initial_set.e_box`, replacing the joint ranges).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        value_name = "E"
+    )]
+    pub initial_error: Option<Vec<f64>>,
+    /// Half-widths of the initial box on qd(0) (`initial_set.qd_box`).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        value_name = "R"
+    )]
+    pub initial_rate: Option<Vec<f64>>,
+}
+
+impl LoopArgs {
+    /// These flags onto `patch`.
+    pub fn fill(&self, patch: &mut ScenarioPatch) -> Result<(), RequestError> {
+        patch.torque_limit = self
+            .torque_limit
+            .as_deref()
+            .map(TorqueLimit::from_items)
+            .transpose()
+            .map_err(RequestError::Option)?;
+        patch.torque_rate_limit = self.torque_rate_limit.clone();
+        patch.control_rate = self.control_rate;
+        patch.quantization = self.quantization.clone();
+        patch.noise_q = self.noise_q.clone();
+        patch.noise_qd = self.noise_qd.clone();
+        patch.initial_error = self.initial_error.clone();
+        patch.initial_rate = self.initial_rate.clone();
+        Ok(())
+    }
 }
 
 impl ScenarioArgs {
     /// The scenario request these flags describe (flags win over `--set`, which wins over
     /// the file).
     pub fn request(&self) -> Result<ScenarioRequest, RequestError> {
-        let torque_limit = self
-            .torque_limit
-            .as_deref()
-            .map(TorqueLimit::from_items)
-            .transpose()
-            .map_err(RequestError::Option)?;
+        let mut patch = ScenarioPatch {
+            sets: self.set.clone(),
+            budget: self.budget,
+            accuracy: self.accuracy.clone(),
+            ..ScenarioPatch::default()
+        };
+        self.flown.fill(&mut patch)?;
         Ok(ScenarioRequest {
             source: self.scenario.clone().map(Source::File),
             model: self.model.clone(),
-            patch: ScenarioPatch {
-                sets: self.set.clone(),
-                budget: self.budget,
-                accuracy: self.accuracy.clone(),
-                torque_limit,
-                ..ScenarioPatch::default()
-            },
+            patch,
             ..ScenarioRequest::default()
         })
     }

@@ -283,7 +283,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
         Command::Certify(args) => {
             if !certify::certify_command(&args)? {
                 return Err(verdict(
-                    "the certificate does not pass (see the summary above)",
+                    "the certificate does not pass, or the report is simulation-only (see the summary above)",
                 ));
             }
         }

@@ -138,12 +138,25 @@ fn table(rows: &[(&str, &Path, &Certificate)]) -> Result<(), Box<dyn std::error:
                 .map(|a| a.iter().map(|x| x.as_f64().unwrap_or(f64::NAN)).collect())
                 .unwrap_or_default()
         };
-        let pb = &c.phase_bounds;
+        let empty = Vec::new();
+        let pb = c.phase_bounds.as_ref();
         for (k, (name, cl)) in claim.iter().enumerate() {
             let (phase, bound, meas) = match k {
-                0 => ("observer", &pb.observer, &c.measured.observer),
-                1 => ("reaching", &pb.reaching, &c.measured.reaching),
-                _ => ("settling", &pb.settling, &c.measured.settling),
+                0 => (
+                    "observer",
+                    pb.map_or(&empty, |p| &p.observer),
+                    &c.measured.observer,
+                ),
+                1 => (
+                    "reaching",
+                    pb.map_or(&empty, |p| &p.reaching),
+                    &c.measured.reaching,
+                ),
+                _ => (
+                    "settling",
+                    pb.map_or(&empty, |p| &p.settling),
+                    &c.measured.settling,
+                ),
             };
             println!(
                 "| {label} | {name} | {cl} | {} | {} | {} | {} | {} | {} |",
@@ -156,11 +169,11 @@ fn table(rows: &[(&str, &Path, &Certificate)]) -> Result<(), Box<dyn std::error:
             );
         }
     }
-    println!("\n| gains | conditions | effort (sum of gains) | peak \\|tau\\| (N m) | mean \\|tau\\| after T (N m) | steady mean \\|e\\| (rad) | bound / measured settling | certificate |");
-    println!("|---|---|---|---|---|---|---|---|");
+    println!("\n| gains | conditions | effort (sum of gains) | peak commanded \\|tau\\| (N m) | torque limit (N m) | saturated runs | largest saturated fraction | latest last saturation (s) | mean \\|tau\\| after T (N m) | steady mean \\|e\\| (rad) | bound / measured settling | certificate |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
     for (label, path, c) in rows {
         println!(
-            "| {label} | {} | {:.1} | {} | {} | {} | {} | {} |",
+            "| {label} | {} | {:.1} | {} | {} | {} / {} | {} | {} | {} | {} | {} | {} |",
             if c.constraints_ok {
                 "all hold"
             } else {
@@ -168,9 +181,20 @@ fn table(rows: &[(&str, &Path, &Certificate)]) -> Result<(), Box<dyn std::error:
             },
             effort(path)?,
             sci(&c.measured.max_abs_torque),
+            if c.flown_loop.torque_limit.is_empty() {
+                "none".to_string()
+            } else {
+                sci(&c.flown_loop.torque_limit)
+            },
+            c.saturation.saturated_runs,
+            c.runs.len(),
+            sci(&c.saturation.max_fraction),
+            fmt(&c.saturation.latest_last_saturation, 3),
             sci(&c.measured.steady_mean_abs_torque),
             sci(&c.measured.steady_mean_abs_error),
-            fmt(&c.bound_to_measured.settling, 1),
+            c.bound_to_measured
+                .as_ref()
+                .map_or("—".into(), |b| fmt(&b.settling, 1)),
             if c.ok { "PASS" } else { "FAIL" }
         );
     }

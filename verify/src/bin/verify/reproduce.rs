@@ -1,7 +1,8 @@
 //! `verify reproduce`: arguments and output.
 
 use fxt_verify::plot;
-use fxt_verify::reproduce::reproduce;
+use fxt_verify::reproduce::{reproduce, ReproduceRequest};
+use fxt_verify::request::ScenarioPatch;
 use fxt_verify::scenario::RunError;
 use std::path::PathBuf;
 
@@ -14,6 +15,10 @@ pub struct ReproduceArgs {
     /// Print JSON.
     #[arg(long)]
     pub json: bool,
+    /// Run every case on this generated model (default `paper_robot_l0`: joint 1 at Table
+    /// 1's L0 = 1.0 m, whose steady torques match the paper's; `paper_robot` has d0 = 0.5 m).
+    #[arg(long)]
+    pub model: Option<String>,
     /// Override a field of every run's scenario (e.g. `--set simulation.mode=sampled`).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
@@ -25,9 +30,25 @@ pub struct ReproduceArgs {
     pub sequential: bool,
 }
 
+impl ReproduceArgs {
+    /// The typed request these flags ask for.
+    pub fn request(&self) -> ReproduceRequest {
+        ReproduceRequest {
+            case: self.case,
+            model: self.model.clone(),
+            patch: ScenarioPatch {
+                sets: self.set.clone(),
+                ..ScenarioPatch::default()
+            },
+            record: self.out.is_some(),
+            sequential: self.sequential,
+        }
+    }
+}
+
 /// `verify reproduce`.
 pub fn reproduce_command(args: &ReproduceArgs) -> Result<(), RunError> {
-    let rep = reproduce(args.case, &args.set, args.out.is_some(), !args.sequential)?;
+    let rep = reproduce(&args.request())?;
     if let Some(dir) = &args.out {
         for (id, run) in &rep.runs {
             let Some(series) = &run.series else { continue };
@@ -39,7 +60,9 @@ pub fn reproduce_command(args: &ReproduceArgs) -> Result<(), RunError> {
             std::fs::create_dir_all(&d).map_err(io)?;
             let f = std::fs::File::create(d.join(format!("{id}.csv"))).map_err(io)?;
             series.write_csv(std::io::BufWriter::new(f)).map_err(io)?;
-            plot::figures(series, &d, id, &format!("{id} ({})", run.controller)).map_err(|e| {
+            let limit = rep.torque_limit(id)?;
+            let title = format!("{id} ({})", run.controller);
+            plot::figures(series, &d, id, &title, limit.as_deref()).map_err(|e| {
                 RunError::Output {
                     path: e.file.clone(),
                     message: e.message,

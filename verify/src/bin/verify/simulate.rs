@@ -1,7 +1,7 @@
 //! `verify simulate`: run a scenario, write CSV and figures, print the metrics.
 
 use fxt_verify::plot;
-use fxt_verify::request::{ScenarioPatch, SimulateRequest};
+use fxt_verify::request::{RequestError, ScenarioPatch, SimulateRequest};
 use fxt_verify::scenario::{self, ModeKind, RunError, Scenario};
 use fxt_verify::sim::Metrics;
 use fxt_verify::source::Source;
@@ -72,13 +72,16 @@ pub struct SimulateArgs {
     /// Print the metrics as JSON.
     #[arg(long)]
     pub json: bool,
+    /// The loop that flies: actuators, control rate, sensors, initial set.
+    #[command(flatten)]
+    pub flown: crate::check::LoopArgs,
 }
 
 impl SimulateArgs {
     /// The simulate request these arguments describe (flags win over `--set`, which wins
     /// over the file).
-    pub fn request(&self, record: bool) -> SimulateRequest {
-        let patch = ScenarioPatch {
+    pub fn request(&self, record: bool) -> Result<SimulateRequest, RequestError> {
+        let mut patch = ScenarioPatch {
             sets: self.set.clone(),
             name: self.name.clone(),
             model: self.model.clone(),
@@ -97,11 +100,12 @@ impl SimulateArgs {
             nominal_factor: self.nominal_factor,
             ..ScenarioPatch::default()
         };
+        self.flown.fill(&mut patch)?;
         let source = self.scenario.clone().map(Source::File);
-        SimulateRequest {
+        Ok(SimulateRequest {
             record,
             ..SimulateRequest::new(source, patch, SimulateRequest::FLAGS_LABEL)
-        }
+        })
     }
 }
 
@@ -126,6 +130,12 @@ pub fn format_metrics(m: &Metrics) -> String {
     row("max |e| (error window)", m.max_abs_error.as_ref(), "rad");
     row("peak torque (signed)", Some(&m.peak_torque), "N m");
     row(
+        "saturated fraction of time",
+        Some(&m.saturated_fraction),
+        "",
+    );
+    row("last saturation", Some(&m.last_saturation), "s");
+    row(
         "mean |tau| (torque window)",
         m.mean_abs_torque.as_ref(),
         "N m",
@@ -149,7 +159,7 @@ pub fn format_metrics(m: &Metrics) -> String {
 /// `verify simulate`: runs the scenario, writes CSV and figures, prints the metrics.
 pub fn simulate_command(args: &SimulateArgs) -> Result<(), RunError> {
     // Whether anything is recorded depends on the scenario's `output`: resolve it first.
-    let resolved = args.request(false).scenario.resolve()?;
+    let resolved = args.request(false)?.scenario.resolve()?;
     let sc = resolved.scenario;
     let want_csv = sc.output.csv && !args.no_csv;
     let want_plots = sc.output.plots && !args.no_plots;
@@ -189,10 +199,13 @@ pub fn simulate_command(args: &SimulateArgs) -> Result<(), RunError> {
         }
         if want_plots {
             let title = format!("{} ({})", sc.name(), run.controller);
+            let limit = scenario::requirement::scenario_torque_limit(&sc, &resolved.label)?;
             let files =
-                plot::figures(series, &dir, sc.name(), &title).map_err(|e| RunError::Output {
-                    path: dir.display().to_string(),
-                    message: e.to_string(),
+                plot::figures(series, &dir, sc.name(), &title, limit.as_deref()).map_err(|e| {
+                    RunError::Output {
+                        path: dir.display().to_string(),
+                        message: e.to_string(),
+                    }
                 })?;
             written.extend(files);
         }
