@@ -111,7 +111,7 @@ fn gain_kind(e: &gains_file::GainFileError) -> &'static str {
         G::UnknownSection { .. } | G::UnknownField { .. } => "unknown key",
         G::MissingSection { .. } | G::MissingField { .. } => "missing key",
         G::WrongType { .. } | G::WrongLength { .. } => "type or length",
-        G::Negative { .. } | G::NonFinite { .. } => "value",
+        G::Negative { .. } | G::NonFinite { .. } | G::OutOfRange { .. } => "value",
     }
 }
 
@@ -217,6 +217,7 @@ fn check_7dof(text: String) -> Outcome {
         t_max: vec![1.0; 7],
         t_rate_max: vec![1.0; 7],
         t_jump: vec![0.0; 7],
+        time_scale: assumptions::PREMISE_TIME_SCALE,
     });
     let constraints = check::constraints(&f.gains, &k);
     let (chain, b, regions) = bounds::accuracy_chain(&f.gains, &k, &premise, &[1e-3; 7]);

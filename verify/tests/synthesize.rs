@@ -292,3 +292,30 @@ fn a_torque_limit_below_the_commanded_peak_saturates_the_plant() {
     let text = std::fs::read_to_string(&f).unwrap();
     assert!(text.contains("torque_limit = 2000"), "{text}");
 }
+
+/// The premise time scale (`fxt_synth` module docs): in the 1 kHz zero-order-hold loop
+/// with an encoder, the quantized measurements make the torque chatter, so the certificate
+/// of the first round finds the rate of `T` at 10 ms far above the noise-free estimate.
+/// The next round then states its premise at a larger scale (and the gain file and the
+/// certificate carry it). Two rounds only: the test checks the choice, not the outcome.
+#[test]
+fn a_failed_premise_under_quantization_moves_to_a_larger_time_scale() {
+    let out = Command::new(env!("CARGO_BIN_EXE_verify"))
+        .args(["synthesize", "--budget", "10", "--accuracy", "1e-3"])
+        .args(["--control-rate", "1000", "--quantization", "5.992e-6"])
+        .args(["--initial-error", "0.5", "--initial-rate", "0.1"])
+        .args(["--torque-limit", "500", "--samples", "4", "--no-search"])
+        .args(["--rounds", "2", "--set", "duration=6.0", "--json"])
+        .output()
+        .unwrap();
+    let r: serde_json::Value = serde_json::from_slice(&out.stdout)
+        .unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(&out.stderr)));
+    let rounds = r["synthesis"]["rounds"].as_array().unwrap();
+    let scale = |k: usize| rounds[k]["premise"]["time_scale"].as_f64().unwrap();
+    assert_eq!(scale(0), 0.01, "{}", rounds[0]);
+    let failed = rounds[0]["certificate_failures"].to_string();
+    assert!(failed.contains("premise failed"), "{failed}");
+    assert!(scale(1) > 0.01, "{}", rounds[1]);
+    let source = rounds[1]["source"].as_str().unwrap();
+    assert!(source.contains("(of least effort)"), "{source}");
+}

@@ -104,6 +104,10 @@ pub struct Measured {
     pub t_jump: Vec<f64>,
     /// `sup |Ṫ|` by differences of consecutive integrator samples (for comparison).
     pub sup_t_rate_pointwise: Vec<f64>,
+    /// The rate and jump of `T` at each of the premise time scales
+    /// (`fxt_sim::assumptions::PREMISE_SCALES`), for the synthesis to choose one from.
+    #[serde(default)]
+    pub premise_by_scale: Vec<fxt_sim::sim::ScaleMeasure>,
     /// Mean `|e|` over the steady window.
     pub steady_mean_abs_error: Vec<f64>,
     /// Max `|e|` over the steady window.
@@ -295,6 +299,11 @@ fn measured(runs: &[RunResult], n: usize) -> Measured {
         sup_t_rate: pr(|p| Some(p.sup_t_rate.clone())),
         t_jump: pr(|p| Some(p.t_jump.clone())),
         sup_t_rate_pointwise: pr(|p| Some(p.sup_t_rate_pointwise.clone())),
+        premise_by_scale: fxt_sim::sim::ScaleMeasure::max_over(
+            runs.iter()
+                .filter_map(|r| r.probe.as_ref())
+                .map(|p| p.premise_by_scale.as_slice()),
+        ),
         steady_mean_abs_error: pr(|p| p.steady_mean_abs_error.clone()),
         steady_max_abs_error: pr(|p| p.steady_max_abs_error.clone()),
         max_abs_torque: max_over(runs, |r| r.max_abs_torque.clone(), n),

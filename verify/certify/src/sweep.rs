@@ -214,6 +214,7 @@ pub fn probe_config(
             .map(|c| c.reaching_region)
             .collect(),
         window_start: chain.coordinates.iter().map(|c| c.window_start).collect(),
+        time_scale: premise.time_scale,
         steady_window: (steady_from.min(duration), duration),
         coarse_guard: Some(coarse_guard),
     }

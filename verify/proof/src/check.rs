@@ -29,7 +29,9 @@
 // Negated comparisons (`!(x > 0.0)`) are deliberate throughout: they also reject NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-use crate::bounds::{self, Bounds, Chain, DisturbanceBounds, ProofConstants, Regions, Settling};
+use crate::bounds::{
+    self, Bounds, Chain, DisturbanceBounds, ProofConstants, Regions, Settling, PREMISE_TIME_SCALE,
+};
 use crate::premise::{self, PremiseEstimate};
 use fxt_control::paper::PaperGains;
 use fxt_control::{GainCheck, GeneratedModel, NftsmSurface, Severity};
@@ -360,6 +362,7 @@ fn premise_of<G: GeneratedModel<N>, const N: usize>(
             t_max: vec![0.0; N],
             t_rate_max: vec![0.0; N],
             t_jump: vec![0.0; N],
+            time_scale: PREMISE_TIME_SCALE,
         });
     let base_source = if from_file.is_some() {
         "gain file"
@@ -377,6 +380,7 @@ fn premise_of<G: GeneratedModel<N>, const N: usize>(
             t_max: t_flag.unwrap_or(base.t_max),
             t_rate_max: r_flag.unwrap_or(base.t_rate_max),
             t_jump: j_flag.unwrap_or(base.t_jump),
+            time_scale: base.time_scale,
         },
         estimate,
     })

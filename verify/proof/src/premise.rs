@@ -30,7 +30,7 @@
 //! run and reports the premise as failed where a run exceeds it; `verify synthesize`
 //! then raises the bounds to the measured values times `fxt_synth::MEASURED_MARGIN`.
 
-use crate::bounds::{DisturbanceBounds, PREMISE_TIME_SCALE};
+use crate::bounds::{DisturbanceBounds, PREMISE_SCALES, PREMISE_TIME_SCALE};
 use fxt_control::paper::PaperGains;
 use fxt_control::{ArctanReachingLaw, Dynamics, Harmonic, NftsmSurface};
 use fxt_sim::scenario::{Experiment, Requirement};
@@ -43,8 +43,10 @@ pub const SAFETY_FACTOR: f64 = 1.5;
 /// The estimate and how it was obtained.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct PremiseEstimate {
-    /// The bounds (sampled maxima times the safety factor).
+    /// The bounds (sampled maxima times the safety factor) at [`PREMISE_TIME_SCALE`].
     pub bounds: DisturbanceBounds,
+    /// The bounds at each of [`PREMISE_SCALES`] (the first is [`Self::bounds`]).
+    pub by_scale: Vec<DisturbanceBounds>,
     /// The sampled maxima.
     pub sampled: DisturbanceBounds,
     /// The factor.
@@ -75,11 +77,15 @@ pub fn lumped<M: Dynamics<N>, const N: usize>(
     Some(core::array::from_fn(|i| y[i] / f))
 }
 
-/// Running maxima of `|T|` and of its rate and jump ([`RateMeter`]) over sampled motions.
+/// The number of premise time scales.
+const SCALES: usize = PREMISE_SCALES.len();
+
+/// Running maxima of `|T|` and of its rate and jump ([`RateMeter`]) at each premise time
+/// scale over sampled motions.
 struct Maxima<const N: usize> {
     t_max: [f64; N],
-    rate_max: [f64; N],
-    jump_max: [f64; N],
+    rate_max: [[f64; N]; SCALES],
+    jump_max: [[f64; N]; SCALES],
     samples: usize,
 }
 
@@ -87,8 +93,8 @@ impl<const N: usize> Maxima<N> {
     fn new() -> Self {
         Self {
             t_max: [0.0; N],
-            rate_max: [0.0; N],
-            jump_max: [0.0; N],
+            rate_max: [[0.0; N]; SCALES],
+            jump_max: [[0.0; N]; SCALES],
             samples: 0,
         }
     }
@@ -101,7 +107,7 @@ impl<const N: usize> Maxima<N> {
         d: &Harmonic<N>,
         states: impl Iterator<Item = (f64, [f64; N], [f64; N], [f64; N])>,
     ) {
-        let mut meters = [RateMeter::new(PREMISE_TIME_SCALE, f64::NEG_INFINITY); N];
+        let mut meters = PREMISE_SCALES.map(|dt| [RateMeter::new(dt, f64::NEG_INFINITY); N]);
         for (t, q, qd, qdd) in states {
             let Some(tv) = lumped(model, f, &q, &qd, &qdd, &d.value(t)) else {
                 continue;
@@ -109,12 +115,14 @@ impl<const N: usize> Maxima<N> {
             self.samples += 1;
             for i in 0..N {
                 self.t_max[i] = self.t_max[i].max(tv[i].abs());
-                meters[i].push(t, tv[i]);
+                meters.iter_mut().for_each(|m| m[i].push(t, tv[i]));
             }
         }
-        for (i, m) in meters.iter().enumerate() {
-            self.rate_max[i] = self.rate_max[i].max(m.rate);
-            self.jump_max[i] = self.jump_max[i].max(m.jump);
+        for (k, scale) in meters.iter().enumerate() {
+            for (i, m) in scale.iter().enumerate() {
+                self.rate_max[k][i] = self.rate_max[k][i].max(m.rate);
+                self.jump_max[k][i] = self.jump_max[k][i].max(m.jump);
+            }
         }
     }
 }
@@ -264,22 +272,30 @@ pub fn estimate<M: Dynamics<N>, const N: usize>(
 }
 
 fn finish<const N: usize>(m: Maxima<N>, window_start: f64) -> PremiseEstimate {
-    let sampled = DisturbanceBounds {
+    let at = |k: usize| DisturbanceBounds {
         t_max: m.t_max.to_vec(),
-        t_rate_max: m.rate_max.to_vec(),
-        t_jump: m.jump_max.to_vec(),
+        t_rate_max: m.rate_max[k].to_vec(),
+        t_jump: m.jump_max[k].to_vec(),
+        time_scale: PREMISE_SCALES[k],
     };
-    let scale = |v: &[f64]| v.iter().map(|x| x * SAFETY_FACTOR).collect();
+    let safe = |b: DisturbanceBounds| {
+        let f = |v: &[f64]| v.iter().map(|x| x * SAFETY_FACTOR).collect();
+        DisturbanceBounds {
+            t_max: f(&b.t_max),
+            t_rate_max: f(&b.t_rate_max),
+            t_jump: f(&b.t_jump),
+            time_scale: b.time_scale,
+        }
+    };
+    let sampled = at(0);
+    debug_assert_eq!(sampled.time_scale, PREMISE_TIME_SCALE);
     PremiseEstimate {
-        bounds: DisturbanceBounds {
-            t_max: scale(&sampled.t_max),
-            t_rate_max: scale(&sampled.t_rate_max),
-            t_jump: scale(&sampled.t_jump),
-        },
+        bounds: safe(sampled.clone()),
+        by_scale: (0..SCALES).map(|k| safe(at(k))).collect(),
         sampled,
         safety_factor: SAFETY_FACTOR,
         window_start,
         samples: m.samples,
-        method: "T = (1/f) H^-1 (d - (1-f) ID(q, qd, qdd)) along the reference (one period of the slowest signal) and along the ideal closed loop of the gains (perfect observer) from the corners of the initial set and two random points, from the window start on; f at both ends of its range, the largest disturbance amplitude, both ends of its frequency range; rate and jump of T at the premise time scale on samples 1 ms apart; maxima times the safety factor. An estimate, not a proof: certificates check it along every run",
+        method: "T = (1/f) H^-1 (d - (1-f) ID(q, qd, qdd)) along the reference (one period of the slowest signal) and along the ideal closed loop of the gains (perfect observer) from the corners of the initial set and two random points, from the window start on; f at both ends of its range, the largest disturbance amplitude, both ends of its frequency range; rate and jump of T at each premise time scale on samples 1 ms apart; maxima times the safety factor. An estimate, not a proof: certificates check it along every run",
     }
 }

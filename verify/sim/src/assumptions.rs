@@ -103,7 +103,27 @@ impl ProofConstants {
 /// quotients over `Δ`) and `|T_J| ≤ δ` (the largest oscillation of `T` inside one grid
 /// cell). The observer's comparison then holds for `|T̂ − T_L| − δ`, so its region grows
 /// by `2δ` (see `fxt_proof::bounds::Regions::observer_sigma`) and its time bound is unchanged.
+///
+/// The decomposition holds at any `Δ`, so `Δ` is part of the premise
+/// ([`DisturbanceBounds::time_scale`], `[premise] time_scale` of a gain file); this is its
+/// default. A larger `Δ` moves a fast oscillation of `T` from `χ` (about its amplitude over
+/// `Δ`) into `δ` (its amplitude), at the price of `δ` also holding `Δ` times the slow
+/// drift. That is the trade of the sampled loop with an encoder: the quantized measurements
+/// make the held torque chatter at the control rate, and `T` contains `(H⁻¹ − H₀⁻¹)τ`.
+/// `fxt_synth` picks `Δ` from [`PREMISE_SCALES`] when a certificate finds the premise
+/// failed (`fxt_synth` module docs).
 pub const PREMISE_TIME_SCALE: f64 = 0.01;
+
+/// The time scales (s) the probe and the a-priori estimate measure the premise at, for
+/// the synthesis to choose from ([`PREMISE_TIME_SCALE`] first).
+pub const PREMISE_SCALES: [f64; 4] = [PREMISE_TIME_SCALE, 0.03, 0.1, 0.3];
+
+/// The largest premise time scale a gain file may state (s).
+pub const MAX_PREMISE_TIME_SCALE: f64 = 1.0;
+
+fn default_time_scale() -> f64 {
+    PREMISE_TIME_SCALE
+}
 
 /// Bounds on the lumped disturbance (Assumptions 1–2), per coordinate, on the premise
 /// window.
@@ -117,6 +137,10 @@ pub struct DisturbanceBounds {
     /// vanishing scale).
     #[serde(default)]
     pub t_jump: Vec<f64>,
+    /// `Δ` (s): the time scale `t_rate_max` and `t_jump` are stated at
+    /// ([`PREMISE_TIME_SCALE`] unless the gain file says otherwise).
+    #[serde(default = "default_time_scale")]
+    pub time_scale: f64,
 }
 
 impl DisturbanceBounds {

@@ -39,8 +39,9 @@
 //! eta_s = 0.5     # (42)-(43)
 //! [premise]       # the disturbance bounds the regions assume (on the window t >= T_v + T_m)
 //! t_max = [...]   # |T_i| <= t_max_i
-//! t_rate_max = [...]  # rate of T_i at the 10 ms time scale (bounds::PREMISE_TIME_SCALE)
-//! t_jump = [...]      # jump of T_i within one 10 ms cell (default 0)
+//! t_rate_max = [...]  # rate of T_i at the time scale (bounds::PREMISE_TIME_SCALE)
+//! t_jump = [...]      # jump of T_i within one cell of that scale (default 0)
+//! time_scale = 0.1    # the time scale (s), in (0, 1] (default 0.01)
 //! [requirement]   # what the gains were synthesised for
 //! budget = 3.0    # s
 //! accuracy = 1e-3 # rad or m, a number or one per coordinate
@@ -275,6 +276,20 @@ pub enum GainFileError {
         /// The value.
         value: f64,
     },
+    /// A value outside its stated range.
+    #[error("{file}: [{section}] {field} = {value} must be in {range}")]
+    OutOfRange {
+        /// File.
+        file: String,
+        /// Section.
+        section: &'static str,
+        /// Key.
+        field: &'static str,
+        /// The value.
+        value: f64,
+        /// The range, in words.
+        range: String,
+    },
     /// NaN or ±∞.
     #[error("{file}: [{section}] {field}[{index}] = {value} is not finite")]
     NonFinite {
@@ -300,6 +315,7 @@ impl GainFileError {
             | Self::WrongType { field, .. }
             | Self::WrongLength { field, .. }
             | Self::Negative { field, .. }
+            | Self::OutOfRange { field, .. }
             | Self::NonFinite { field, .. } => Some(field),
             Self::UnknownSection { section, .. } => Some(section),
             _ => None,
@@ -659,7 +675,8 @@ impl Optional<'_> {
     }
 
     fn premise<const N: usize>(&self) -> Result<Option<DisturbanceBounds>, GainFileError> {
-        let Some(sec) = self.section("premise", &["t_max", "t_rate_max", "t_jump"])? else {
+        let keys = ["t_max", "t_rate_max", "t_jump", "time_scale"];
+        let Some(sec) = self.section("premise", &keys)? else {
             return Ok(None);
         };
         let missing = |field: &'static str| GainFileError::MissingField {
@@ -678,7 +695,26 @@ impl Optional<'_> {
             t_jump: self
                 .values::<N>(sec, "premise", "t_jump")?
                 .unwrap_or_else(|| vec![0.0; N]),
+            time_scale: self.premise_time_scale(sec)?,
         }))
+    }
+
+    /// `[premise] time_scale` (s), in `(0, MAX_PREMISE_TIME_SCALE]`; the default where absent.
+    fn premise_time_scale(&self, sec: &toml::Table) -> Result<f64, GainFileError> {
+        let Some(v) = self.values::<1>(sec, "premise", "time_scale")? else {
+            return Ok(crate::assumptions::PREMISE_TIME_SCALE);
+        };
+        let max = crate::assumptions::MAX_PREMISE_TIME_SCALE;
+        if v[0] > 0.0 && v[0] <= max {
+            return Ok(v[0]);
+        }
+        Err(GainFileError::OutOfRange {
+            file: self.file.into(),
+            section: "premise",
+            field: "time_scale",
+            value: v[0],
+            range: format!("(0, {max}] s"),
+        })
     }
 
     fn requirement<const N: usize>(&self) -> Result<Option<RequirementRecord>, GainFileError> {
@@ -840,7 +876,7 @@ pub fn file_to_toml<const N: usize>(f: &GainFile<N>, header: &[String]) -> Strin
         }
     }
     if let Some(p) = &f.premise {
-        let _ = writeln!(s, "\n[premise]  # on t >= T_v + T_m: |T_i| <= t_max_i; at the 10 ms time scale T_i changes at most at rate t_rate_max_i and jumps at most t_jump_i (Assumptions 1-2)");
+        let _ = writeln!(s, "\n[premise]  # on t >= T_v + T_m: |T_i| <= t_max_i; at the time scale time_scale (s; 0.01 if absent) T_i changes at most at rate t_rate_max_i and jumps at most t_jump_i (Assumptions 1-2)");
         let _ = writeln!(
             s,
             "t_max = {}\nt_rate_max = {}",
@@ -849,6 +885,9 @@ pub fn file_to_toml<const N: usize>(f: &GainFile<N>, header: &[String]) -> Strin
         );
         if !p.t_jump.is_empty() {
             let _ = writeln!(s, "t_jump = {}", fmt_values(&p.t_jump));
+        }
+        if p.time_scale != crate::assumptions::PREMISE_TIME_SCALE {
+            let _ = writeln!(s, "time_scale = {}", fmt_number(p.time_scale));
         }
     }
     if let Some(r) = &f.requirement {
@@ -936,6 +975,7 @@ mod tests {
                 t_max: vec![1.0, 2.0, 3.0],
                 t_rate_max: vec![0.5; 3],
                 t_jump: vec![0.01; 3],
+                time_scale: 0.1,
             }),
             requirement: Some(RequirementRecord {
                 budget: Some(3.0),
@@ -948,6 +988,22 @@ mod tests {
         };
         let text = file_to_toml(&f, &[]);
         assert_eq!(parse_file::<3>(&text, "x", "m").unwrap(), f);
+        // The premise time scale: written where it is not the default, in (0, 1] s.
+        assert!(text.contains("time_scale = 0.1"));
+        for (bad, says) in [("0", "(0, 1] s"), ("2", "(0, 1] s"), ("-0.1", ">= 0")] {
+            let t = text.replace("time_scale = 0.1", &format!("time_scale = {bad}"));
+            let e = parse_file::<3>(&t, "g.toml", "m").unwrap_err().to_string();
+            assert!(
+                e.contains("g.toml") && e.contains("[premise] time_scale") && e.contains(says),
+                "{e}"
+            );
+        }
+        let default = text.replace("time_scale = 0.1\n", "");
+        let p = parse_file::<3>(&default, "x", "m")
+            .unwrap()
+            .premise
+            .unwrap();
+        assert_eq!(p.time_scale, crate::assumptions::PREMISE_TIME_SCALE);
         let bad = text.replace("t_rate_max = 0.5", "t_rate_max = [0.5, 0.5]");
         let e = parse_file::<3>(&bad, "g.toml", "m")
             .unwrap_err()

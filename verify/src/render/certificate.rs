@@ -159,9 +159,10 @@ fn write_premise_and_measured(s: &mut String, c: &Certificate) {
     } else {
         let _ = writeln!(
             s,
-            "  premise on t >= T_v + T_m, rate of T <= {}, jump <= {}: {} (measured {} and {}, worst ratio {:.3})",
+            "  premise on t >= T_v + T_m, rate of T <= {}, jump <= {} at the time scale {} s: {} (measured {} and {}, worst ratio {:.3})",
             fmt(&a.bounds.t_rate_max, 3, true),
             fmt(&a.bounds.t_jump, 3, true),
+            a.bounds.time_scale,
             if a.hold { "holds" } else { "FAILS" },
             fmt(&c.measured.sup_t_rate, 3, true),
             fmt(&c.measured.t_jump, 3, true),

@@ -160,8 +160,9 @@ fn render_chain(s: &mut String, r: &CheckReport) {
     let _ = writeln!(s, "  |T|    <= {}", fmt_row(&p.bounds.t_max));
     let _ = writeln!(
         s,
-        "  |T'|   <= {}  (rate at the 10 ms time scale)",
-        fmt_row(&p.bounds.t_rate_max)
+        "  |T'|   <= {}  (rate at the time scale {} s)",
+        fmt_row(&p.bounds.t_rate_max),
+        p.bounds.time_scale
     );
     let _ = writeln!(s, "  jump   <= {}", fmt_row(&p.bounds.t_jump));
     if let Some(e) = &p.estimate {

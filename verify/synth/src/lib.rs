@@ -27,6 +27,24 @@
 //! synthesis stops and reports the peak torque the gains need. The gains and the
 //! certificate are written only when the certificate passes; otherwise the report says
 //! what was tried and the closest requirement met.
+//!
+//! **Premise time scale.** The premise is stated at a time scale `Δ`
+//! (`fxt_sim::assumptions::PREMISE_TIME_SCALE`, whose docs give the decomposition
+//! `T = T_L + T_J` it rests on). The estimate and the certificate measure the rate and
+//! jump of `T` at every scale of [`bounds::PREMISE_SCALES`], and each scale's candidate
+//! premise is raised with what was measured at that scale. Synthesis starts at the
+//! default `Δ = 0.01` s. When a certificate first finds the premise exceeded there, the
+//! next round takes the scale whose candidate gives the least effort with the last
+//! round's exponents and constants, and the later rounds keep it. Once only: on the paper
+//! robot's 1 kHz loop with an encoder and the q̈ estimate, rounds that moved the scale
+//! again went to 0.3 s, whose larger jumps `δ` (they also hold `Δ` times the drift of `T`)
+//! widened the observer region, asked for stronger gains and lost the loop, while a
+//! synthesis that kept 0.1 s certified (docs/bounds.md). Decision and reason: in the sampled loop with an
+//! encoder, the quantized measurements make the held torque chatter at the control rate,
+//! so `T` chatters with it. At `Δ = 0.01` s that chatter counts as a rate of about its
+//! amplitude over `Δ`, which the observer gains must then dominate; stronger gains chatter
+//! more, and the rounds diverge. At a larger `Δ` it counts as a jump `δ`, which only widens
+//! the observer region by `2δ` and leaves the time bounds as they are.
 
 pub mod conic;
 pub mod program;
@@ -247,6 +265,7 @@ fn problem<const N: usize>(
             t_max: vec![premise.t_max[i]],
             t_rate_max: vec![premise.t_rate_max[i]],
             t_jump: vec![premise.jump(i)],
+            time_scale: premise.time_scale,
         },
         budget: x.requirement.budget.unwrap_or(f64::INFINITY),
         carrier: Carrier::Linear,
@@ -409,22 +428,48 @@ fn assemble<const N: usize>(t: &PaperGains<N>, r: &[CoordinateResult]) -> PaperG
     g
 }
 
-/// `max(a, b)` per coordinate.
+/// `max(a, b)` per coordinate (both at `a`'s time scale).
 fn raise(a: &DisturbanceBounds, b: &DisturbanceBounds) -> DisturbanceBounds {
+    debug_assert_eq!(a.time_scale, b.time_scale);
     let m = |x: &[f64], y: &[f64]| x.iter().zip(y).map(|(x, y)| x.max(*y)).collect();
     DisturbanceBounds {
         t_max: m(&a.t_max, &b.t_max),
         t_rate_max: m(&a.t_rate_max, &b.t_rate_max),
         t_jump: m(&a.t_jump, &b.t_jump),
+        time_scale: a.time_scale,
     }
 }
 
-/// The a-priori premise of gains `g` under constants `k`.
+/// The premise at each time scale of [`bounds::PREMISE_SCALES`], raised scale by scale.
+#[derive(Clone, Debug)]
+struct Candidates(Vec<DisturbanceBounds>);
+
+impl Candidates {
+    /// Each candidate raised to `other`'s bound at the same time scale.
+    fn raise(&mut self, other: &[DisturbanceBounds]) {
+        for c in &mut self.0 {
+            if let Some(o) = other.iter().find(|o| o.time_scale == c.time_scale) {
+                *c = raise(c, o);
+            }
+        }
+    }
+
+    /// The candidate at time scale `dt`.
+    fn at(&self, dt: f64) -> DisturbanceBounds {
+        self.0
+            .iter()
+            .find(|c| c.time_scale == dt)
+            .cloned()
+            .unwrap_or_else(|| self.0[0].clone())
+    }
+}
+
+/// The a-priori premise of gains `g` under constants `k`, at every premise time scale.
 fn estimate<G: GeneratedModel<N>, const N: usize>(
     x: &Experiment<N>,
     g: &PaperGains<N>,
     k: &ProofConstants,
-) -> DisturbanceBounds {
+) -> Vec<DisturbanceBounds> {
     let b = bounds::bounds(g, k);
     let window = (0..N)
         .map(|i| b.observer.tightest[i] + b.reaching.tightest[i])
@@ -438,7 +483,34 @@ fn estimate<G: GeneratedModel<N>, const N: usize>(
         .duration
         .min(2.0 * (window + settle) + 1.0)
         .max(window);
-    premise::estimate(&G::specialized(), x, g, window, t_end).bounds
+    premise::estimate(&G::specialized(), x, g, window, t_end).by_scale
+}
+
+/// The premise time scale of the next round, chosen once: when a certificate finds the
+/// premise exceeded at the default scale (module docs, "Premise time scale"). Of the
+/// candidates, the one with which the last round's exponents and constants `k` give the
+/// least effort, re-solved.
+fn choose_scale<const N: usize>(
+    t: &PaperGains<N>,
+    k: &ProofConstants,
+    candidates: &Candidates,
+    x: &Experiment<N>,
+    o: &SynthOptions,
+    last: &[CoordinateResult],
+) -> Option<DisturbanceBounds> {
+    candidates
+        .0
+        .iter()
+        .filter_map(|c| resolve_all(t, k, c, x, o, last).map(|r| (effort(&r), c)))
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, c)| c.clone())
+}
+
+/// Whether the certificate measured the rate or jump of `T` above `premise`'s bounds.
+fn premise_exceeded(cert: &Certificate, premise: &DisturbanceBounds) -> bool {
+    let over = |m: &[f64], b: &[f64]| m.iter().zip(b).any(|(m, b)| m > b);
+    let m = &cert.measured;
+    over(&m.sup_t_rate, &premise.t_rate_max) || over(&m.t_jump, &premise.t_jump)
 }
 
 /// Synthesises gains for experiment `x` on model `G` from template `template` (module
@@ -460,7 +532,8 @@ pub fn synthesize<G: GeneratedModel<N>, const N: usize>(
     below_minimum_time(x, budget)?;
     let mut t = *template;
     let notes = prepare_template(&mut t, &x.requirement.accuracy);
-    let mut premise = estimate::<G, N>(x, &t, &o.constants);
+    let mut candidates = Candidates(estimate::<G, N>(x, &t, &o.constants));
+    let mut premise = candidates.0[0].clone();
     let mut source = "estimated for the template".to_string();
     let mut rounds = Vec::new();
     let mut a_priori = 0;
@@ -477,9 +550,10 @@ pub fn synthesize<G: GeneratedModel<N>, const N: usize>(
         // ESTIMATE_TOLERANCE, synthesise again (at most ESTIMATE_ROUNDS times); smaller
         // changes are left to the certificate, which measures the premise itself.
         if a_priori < ESTIMATE_ROUNDS {
-            let est = estimate::<G, N>(x, &g, &k);
+            candidates.raise(&estimate::<G, N>(x, &g, &k));
+            let est = candidates.at(premise.time_scale);
             if premise_grew(&est, &premise) {
-                premise = raise(&premise, &est);
+                premise = est;
                 source = "estimated for the previous round's gains".into();
                 rounds.push(round);
                 last = Some((k, r));
@@ -501,8 +575,22 @@ pub fn synthesize<G: GeneratedModel<N>, const N: usize>(
         }
         round.certificate_failures = cert.failures.clone();
         rounds.push(round);
-        premise = raise(&premise, &measured_premise(&cert));
+        candidates.raise(&measured_premise(&cert));
+        let exceeded = premise_exceeded(&cert, &premise);
+        premise = candidates.at(premise.time_scale);
         source = format!("raised to the certificate's measured maxima x {MEASURED_MARGIN}");
+        let first_failure = exceeded && premise.time_scale == bounds::PREMISE_TIME_SCALE;
+        if let Some(c) = first_failure
+            .then(|| choose_scale(&t, &k, &candidates, x, o, &r))
+            .flatten()
+            .filter(|c| c.time_scale != premise.time_scale)
+        {
+            source += &format!(
+                "; time scale {} s (of least effort) once the premise failed at {} s",
+                c.time_scale, premise.time_scale
+            );
+            premise = c;
+        }
         // The plant saturates at the limit, so a commanded peak above it is not a failure
         // (the certificate's `after_saturation` proof); it is reported if synthesis fails.
         peaks = over_torque_limit(x, &cert).then(|| cert.measured.max_abs_torque.clone());
@@ -586,14 +674,20 @@ fn certify_candidate<G: GeneratedModel<N>, const N: usize>(
     )?)
 }
 
-/// The disturbance bounds a certificate measured, times [`MEASURED_MARGIN`].
-fn measured_premise(cert: &Certificate) -> DisturbanceBounds {
+/// The disturbance bounds a certificate measured at each premise time scale, times
+/// [`MEASURED_MARGIN`].
+fn measured_premise(cert: &Certificate) -> Vec<DisturbanceBounds> {
     let margin = |v: &[f64]| v.iter().map(|v| v * MEASURED_MARGIN).collect();
-    DisturbanceBounds {
-        t_max: margin(&cert.measured.sup_t),
-        t_rate_max: margin(&cert.measured.sup_t_rate),
-        t_jump: margin(&cert.measured.t_jump),
-    }
+    let m = &cert.measured;
+    m.premise_by_scale
+        .iter()
+        .map(|s| DisturbanceBounds {
+            t_max: margin(&m.sup_t),
+            t_rate_max: margin(&s.t_rate),
+            t_jump: margin(&s.t_jump),
+            time_scale: s.time_scale,
+        })
+        .collect()
 }
 
 /// Refuses a budget below the least time the actuators allow
@@ -835,6 +929,7 @@ pub fn synthesize_and_write<G: GeneratedModel<N>, const N: usize>(
                     t_max: vec![],
                     t_rate_max: vec![],
                     t_jump: vec![],
+                    time_scale: fxt_proof::bounds::PREMISE_TIME_SCALE,
                 });
                 std::fs::write(
                     out,

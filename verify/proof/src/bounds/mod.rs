@@ -37,7 +37,8 @@ pub use quadrature::{beta_closed_form, comparison_integral, log_term};
 
 use fxt_control::paper::PaperGains;
 pub use fxt_sim::assumptions::{
-    ConstantCheck, DisturbanceBounds, ProofConstants, PREMISE_TIME_SCALE,
+    ConstantCheck, DisturbanceBounds, ProofConstants, MAX_PREMISE_TIME_SCALE, PREMISE_SCALES,
+    PREMISE_TIME_SCALE,
 };
 use serde::Serialize;
 use std::f64::consts::PI;

@@ -346,6 +346,7 @@ fn constants_checks_and_regions() {
         t_max: vec![10.0; 3],
         t_rate_max: vec![1.0; 3],
         t_jump: vec![],
+        time_scale: crate::bounds::PREMISE_TIME_SCALE,
     };
     let r = regions(&g, &ProofConstants::default(), &d);
     // Direct observer region: min(χ/((1−ρ)K_s), (χ/((1−ρ)α))^{1/η}, (χ/((1−ρ)β))^{1/γ})

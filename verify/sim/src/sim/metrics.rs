@@ -70,6 +70,9 @@ pub struct ProbeConfig {
     /// Start of each coordinate's premise window: `sup_t_rate[i]` is taken over
     /// `[window_start[i], end]`.
     pub window_start: Vec<f64>,
+    /// The premise time scale `Δ` (s) of `sup_t_rate` and `t_jump`
+    /// ([`crate::assumptions::DisturbanceBounds::time_scale`]).
+    pub time_scale: f64,
     /// `[start, end)` of `steady_mean_abs_error` and `steady_max_abs_error`.
     pub steady_window: (f64, f64),
     /// Limits a coarse step must not be the one to cross (`None`: none).
@@ -116,6 +119,13 @@ impl ProbeConfig {
         per_coordinate("probe sigma_region", &self.sigma_region, n, true)?;
         per_coordinate("probe s_region", &self.s_region, n, true)?;
         per_coordinate("probe window_start", &self.window_start, n, false)?;
+        let dt = self.time_scale;
+        if !(dt > 0.0 && dt <= crate::assumptions::MAX_PREMISE_TIME_SCALE) {
+            return Err(format!(
+                "probe time_scale {dt} must be in (0, {}] s",
+                crate::assumptions::MAX_PREMISE_TIME_SCALE
+            ));
+        }
         let (a, b) = self.steady_window;
         if !(a >= 0.0 && a <= b) {
             return Err(format!(
@@ -168,12 +178,49 @@ pub struct ProbeResult {
     /// `sup |Ṫᵢ|` by differences of consecutive samples (for comparison: it measures the
     /// integrator's step where `T` is not smooth).
     pub sup_t_rate_pointwise: Vec<f64>,
+    /// The rate and jump of `Tᵢ` at each of [`crate::assumptions::PREMISE_SCALES`], for the
+    /// synthesis to choose a time scale from.
+    #[serde(default)]
+    pub premise_by_scale: Vec<ScaleMeasure>,
     /// Mean `|eᵢ|` over the steady window.
     pub steady_mean_abs_error: Option<Vec<f64>>,
     /// Max `|eᵢ|` over the steady window.
     pub steady_max_abs_error: Option<Vec<f64>>,
     /// Mean `|τᵢ|` over the steady window.
     pub steady_mean_abs_torque: Option<Vec<f64>>,
+}
+
+/// The rate and jump of `T` at one premise time scale.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ScaleMeasure {
+    /// `Δ` (s).
+    pub time_scale: f64,
+    /// The rate of `Tᵢ` at `Δ` ([`RateMeter::rate`]).
+    pub t_rate: Vec<f64>,
+    /// The jump of `Tᵢ` at `Δ` ([`RateMeter::jump`]).
+    pub t_jump: Vec<f64>,
+}
+
+impl ScaleMeasure {
+    /// Per time scale, the per-coordinate maxima of `items` (those measured at each scale).
+    pub fn max_over<'a>(items: impl IntoIterator<Item = &'a [ScaleMeasure]>) -> Vec<Self> {
+        let mut out: Vec<Self> = Vec::new();
+        for list in items {
+            for m in list {
+                match out.iter_mut().find(|o| o.time_scale == m.time_scale) {
+                    Some(o) => {
+                        let up = |a: &mut Vec<f64>, b: &[f64]| {
+                            a.iter_mut().zip(b).for_each(|(a, b)| *a = a.max(*b))
+                        };
+                        up(&mut o.t_rate, &m.t_rate);
+                        up(&mut o.t_jump, &m.t_jump);
+                    }
+                    None => out.push(m.clone()),
+                }
+            }
+        }
+        out
+    }
 }
 
 /// The rate and the jump of a sampled signal at time scale `Δ`
@@ -243,6 +290,7 @@ struct Probe<const N: usize> {
     crossed: bool,
     sup_t: [f64; N],
     rate: [RateMeter; N],
+    by_scale: [[RateMeter; N]; crate::assumptions::PREMISE_SCALES.len()],
     sup_pointwise: [f64; N],
     prev: Option<(f64, [f64; N])>,
     sum_e: [f64; N],
@@ -253,9 +301,9 @@ struct Probe<const N: usize> {
 
 impl<const N: usize> Probe<N> {
     fn new(cfg: ProbeConfig) -> Self {
-        let rate = core::array::from_fn(|i| {
-            RateMeter::new(crate::assumptions::PREMISE_TIME_SCALE, cfg.window_start[i])
-        });
+        let rate = core::array::from_fn(|i| RateMeter::new(cfg.time_scale, cfg.window_start[i]));
+        let by_scale = crate::assumptions::PREMISE_SCALES
+            .map(|dt| core::array::from_fn(|i| RateMeter::new(dt, cfg.window_start[i])));
         Self {
             cfg,
             last_e: [0.0; N],
@@ -267,6 +315,7 @@ impl<const N: usize> Probe<N> {
             crossed: false,
             sup_t: [0.0; N],
             rate,
+            by_scale,
             sup_pointwise: [0.0; N],
             prev: None,
             sum_e: [0.0; N],
@@ -294,6 +343,9 @@ impl<const N: usize> Probe<N> {
                 self.sup_t[i] = self.sup_t[i].max(x.t_true[i].abs());
             }
             self.rate[i].push(t, x.t_true[i]);
+            for meters in &mut self.by_scale {
+                meters[i].push(t, x.t_true[i]);
+            }
         }
         if steady {
             self.w_e += w;
@@ -346,6 +398,16 @@ impl<const N: usize> Probe<N> {
             sup_t_rate: self.rate.iter().map(|m| m.rate).collect(),
             t_jump: self.rate.iter().map(|m| m.jump).collect(),
             sup_t_rate_pointwise: self.sup_pointwise.to_vec(),
+            premise_by_scale: self
+                .by_scale
+                .iter()
+                .zip(crate::assumptions::PREMISE_SCALES)
+                .map(|(m, time_scale)| ScaleMeasure {
+                    time_scale,
+                    t_rate: m.iter().map(|m| m.rate).collect(),
+                    t_jump: m.iter().map(|m| m.jump).collect(),
+                })
+                .collect(),
             steady_mean_abs_error: steady,
             steady_max_abs_error: (self.w_e > 0.0).then(|| self.max_e.to_vec()),
             steady_mean_abs_torque: mean(&self.sum_tau),
@@ -756,6 +818,7 @@ mod tests {
             sigma_region: vec![1.0],
             s_region: vec![1.0],
             window_start: vec![0.0],
+            time_scale: crate::assumptions::PREMISE_TIME_SCALE,
             steady_window: (0.0, 1.0),
             coarse_guard: Some(CoarseGuard {
                 t_rate: vec![t_rate],
@@ -796,6 +859,61 @@ mod tests {
         let mut bad = probe(1.0, 1.0, 1.0);
         bad.coarse_guard.as_mut().unwrap().t_jump = vec![f64::NAN];
         assert!(bad.validate(1).unwrap_err().contains("t_jump"));
+    }
+
+    /// The decision of `PREMISE_TIME_SCALE`: a chatter of amplitude `a` at 1 kHz on a slow
+    /// ramp counts at 10 ms as a rate of about `2a/Δ` and at 0.3 s as little more than the
+    /// ramp's, while its jump stays about `2a` plus the ramp over one cell. The probe
+    /// measures every scale of `PREMISE_SCALES`, and at its own scale as the meters do.
+    #[test]
+    fn chatter_moves_from_rate_to_jump_at_a_larger_time_scale() {
+        let (ramp, a) = (0.5, 0.05);
+        let cfg = ProbeConfig {
+            accuracy: vec![1.0],
+            sigma_region: vec![1.0],
+            s_region: vec![1.0],
+            window_start: vec![0.0],
+            time_scale: 0.1,
+            steady_window: (0.0, 1.0),
+            coarse_guard: None,
+        };
+        let mut acc = MetricsAccumulator::<1>::with_probe(MetricWindows::default(), Some(cfg));
+        for k in 0..=3000 {
+            let t = k as f64 * 1e-3;
+            // A square wave whose period (7.3 samples) the windows do not divide.
+            let chatter = a * (std::f64::consts::TAU * k as f64 / 7.3).sin().signum();
+            let x = ProbeSample {
+                e: &[0.0],
+                tau: &[0.0],
+                t_true: &[ramp * t + chatter],
+                est_err: Some(&[0.0]),
+                s: Some(&[0.0]),
+            };
+            acc.push_probe(t, &x, 1e-3);
+        }
+        let p = acc.finish().probe.unwrap();
+        let at = |dt: f64| {
+            let m = p.premise_by_scale.iter().find(|m| m.time_scale == dt);
+            let m = m.expect("every premise scale is measured");
+            (m.t_rate[0], m.t_jump[0])
+        };
+        let scales: Vec<f64> = p.premise_by_scale.iter().map(|m| m.time_scale).collect();
+        assert_eq!(scales, crate::assumptions::PREMISE_SCALES.to_vec());
+        let (rate_fine, jump_fine) = at(0.01);
+        let (rate_coarse, jump_coarse) = at(0.3);
+        // Rate: the chatter over Δ at 10 ms (2a/Δ = 10, plus the ramp), at most
+        // 2a/Δ + ramp = 0.83 at 0.3 s. A window may be one sample longer than Δ.
+        assert!(rate_fine > 0.9 * 2.0 * a / 0.011, "{rate_fine}");
+        assert!(rate_coarse <= 2.0 * a / 0.3 + ramp, "{rate_coarse}");
+        // Jump: the chatter's 2a plus the ramp over one window.
+        for (jump, dt) in [(jump_fine, 0.01), (jump_coarse, 0.3)] {
+            assert!(
+                jump >= 2.0 * a && jump <= 2.0 * a + ramp * (dt + 1e-3) + 1e-12,
+                "{jump} at {dt}"
+            );
+        }
+        // The probe's own scale (0.1 s) is what sup_t_rate and t_jump report.
+        assert_eq!((p.sup_t_rate[0], p.t_jump[0]), at(0.1));
     }
 
     #[test]

@@ -70,6 +70,7 @@ pub use config::{
 pub use error::{SimError, StateReport};
 pub use metrics::{
     CoarseGuard, MetricWindows, Metrics, MetricsAccumulator, ProbeConfig, ProbeResult, RateMeter,
+    ScaleMeasure,
 };
 pub use ode::{Dopri5Options, OdeState};
 pub use series::{Record, TimeSeries};

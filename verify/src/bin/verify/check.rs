@@ -145,11 +145,11 @@ pub struct BoundArgs {
     /// file's [premise], else estimated).
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub t_bound: Option<Vec<f64>>,
-    /// Bound on the rate of T at the 10 ms time scale on t >= T_v + T_m (Assumption 2),
-    /// likewise.
+    /// Bound on the rate of T at the premise time scale (the gain file's
+    /// [premise] time_scale, default 0.01 s) on t >= T_v + T_m (Assumption 2), likewise.
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub t_rate_bound: Option<Vec<f64>>,
-    /// Bound on the jump of T within one 10 ms cell, likewise.
+    /// Bound on the jump of T within one cell of that time scale, likewise.
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub t_jump_bound: Option<Vec<f64>>,
 }

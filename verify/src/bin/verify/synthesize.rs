@@ -114,8 +114,10 @@ fn render(r: &serde_json::Value) -> String {
         for (k, rd) in rounds.iter().enumerate() {
             let _ = writeln!(
                 s,
-                "  round {k}: premise |T'| <= [{}] ({}); effort {}",
+                "  round {k}: premise |T'| <= [{}], jump <= [{}] at {} s ({}); effort {}",
                 row(&rd["premise"]["t_rate_max"], 3),
+                row(&rd["premise"]["t_jump"], 4),
+                rd["premise"]["time_scale"],
                 rd["source"].as_str().unwrap_or(""),
                 rd["effort"]
             );
