@@ -30,6 +30,7 @@
 
 pub mod conic;
 pub mod program;
+pub mod tradeoff;
 
 use fxt_certify::{self as certify, Certificate, SweepOptions};
 use fxt_control::paper::PaperGains;

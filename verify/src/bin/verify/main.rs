@@ -10,6 +10,8 @@
 //! - `verify reproduce [--case 1..4]`: the paper's cases next to its figures ([`reproduce`]).
 //! - `verify check --gains g.toml`: conditions, bounds, regions, requirement ([`check`]).
 //! - `verify synthesize --budget T --accuracy ε`: gains for a requirement ([`synthesize`]).
+//! - `verify tradeoff --torque-limits 100,500 --budget T`: the least certified budget per
+//!   torque limit, a table and a figure ([`tradeoff`]).
 //! - `verify certify --gains g.toml`: the check confirmed by a sweep of runs ([`certify`]).
 //! - `verify merge shard*.json`: shards of a sweep recombined ([`certify`]).
 //!
@@ -29,6 +31,7 @@ mod main_job;
 mod reproduce;
 mod simulate;
 mod synthesize;
+mod tradeoff;
 
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use fxt_control::{Dynamics, GeneratedModel};
@@ -88,6 +91,8 @@ enum Command {
     Simulate(Box<simulate::SimulateArgs>),
     /// Synthesize gains that meet a settling budget and an accuracy, confirmed by a certificate.
     Synthesize(Box<synthesize::SynthArgs>),
+    /// The least certified settling budget per torque limit (and control rate): table and figure.
+    Tradeoff(Box<tradeoff::TradeoffArgs>),
     /// Run the paper's Cases 1–4 and compare with its reported figures.
     Reproduce(reproduce::ReproduceArgs),
     /// Check a gain file: the paper's constraints, fixed-time bounds, convergence regions.
@@ -297,6 +302,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
         Command::Check(args) => check::check_command(&args)?,
         Command::ExportGains(args) => export_gains::export_gains_command(&args)?,
         Command::Synthesize(args) => synthesize::synthesize_command(&args)?,
+        Command::Tradeoff(args) => tradeoff::tradeoff_command(&args)?,
         Command::Models => {
             for m in fxt_generated::MODELS {
                 println!(
