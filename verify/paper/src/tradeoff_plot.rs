@@ -45,6 +45,16 @@ const COLORS: [RGBColor; 4] = [
     RGBColor(148, 103, 189),
 ];
 
+/// The label of a log-axis tick `v`: only ticks with leading digit 1, 2 or 5 are labelled
+/// (the others are left blank so that the labels of a decade do not crowd).
+fn log_tick_label(v: f64) -> String {
+    let lead = (v / 10f64.powi(v.log10().floor() as i32)).round();
+    match lead as i64 {
+        1 | 2 | 5 | 10 => limit_label(v),
+        _ => String::new(),
+    }
+}
+
 /// `v` rounded to three significant digits, printed without trailing zeros.
 pub fn limit_label(v: f64) -> String {
     if !(v.is_finite() && v > 0.0) {
@@ -126,14 +136,15 @@ where
         .build_cartesian_2d((x0..x1).log_scale(), 0.0..y1)
         .map_err(e)?;
     let fy = TickFormat::for_axis(0.0, y1, 8);
-    let (fmt_x, fmt_y) = (|v: &f64| limit_label(*v), move |v: &f64| fy.label(*v));
+    let (fmt_x, fmt_y) = (|v: &f64| log_tick_label(*v), move |v: &f64| fy.label(*v));
     let mut mesh = chart.configure_mesh();
     if text {
         mesh.x_desc("torque limit, every coordinate (N m, log scale)")
             .y_desc("time (s)")
             .x_label_formatter(&fmt_x)
             .y_label_formatter(&fmt_y)
-            .y_labels(8);
+            .y_labels(8)
+            .light_line_style(BLACK.mix(0.04));
     } else {
         mesh.x_labels(0).y_labels(0);
     }
@@ -259,6 +270,8 @@ mod tests {
         assert_eq!(limit_label(2000.0000001), "2000");
         assert_eq!(limit_label(0.5), "0.5");
         assert_eq!(limit_label(1234.5), "1230");
+        assert_eq!(log_tick_label(500.0000001), "500");
+        assert_eq!(log_tick_label(700.0), "");
     }
 
     #[test]

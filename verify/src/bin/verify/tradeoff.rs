@@ -43,6 +43,10 @@ pub struct TradeoffArgs {
     /// Print the report as JSON.
     #[arg(long)]
     pub json: bool,
+    /// Run nothing: redraw tradeoff.png and rewrite tradeoff.csv from the tradeoff.json
+    /// in --out.
+    #[arg(long, requires = "out")]
+    pub replot: bool,
 }
 
 impl TradeoffArgs {
@@ -84,6 +88,9 @@ impl TradeoffArgs {
 
 /// `verify tradeoff`: a negative verdict when no point certified.
 pub fn tradeoff_command(a: &TradeoffArgs) -> Result<(), Box<dyn std::error::Error>> {
+    if let (true, Some(dir)) = (a.replot, &a.out) {
+        return replot(dir);
+    }
     let q = a.request()?;
     let log = |s: &str| eprintln!("{s}");
     let report = q.run(&fxt_verify::certify::Silent, &log)?;
@@ -125,14 +132,30 @@ fn write_outputs(
         )?,
         write(&dir.join("tradeoff.csv"), &report.to_csv())?,
     ];
+    written.push(plot(dir, report)?);
+    Ok(written)
+}
+
+/// `--replot`: the figure and the CSV again from `dir/tradeoff.json`.
+fn replot(dir: &Path) -> Result<(), Box<dyn std::error::Error>> {
+    let path = dir.join("tradeoff.json");
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| crate::err(format!("{}: {e}", path.display())))?;
+    let report: TradeoffReport = serde_json::from_str(&text)
+        .map_err(|e| crate::err(format!("{}: not a trade-off report: {e}", path.display())))?;
+    println!("wrote {}", write(&dir.join("tradeoff.csv"), &report.to_csv())?);
+    println!("wrote {}", plot(dir, &report)?);
+    Ok(())
+}
+
+fn plot(dir: &Path, report: &TradeoffReport) -> Result<String, Box<dyn std::error::Error>> {
     let png = dir.join("tradeoff.png");
     let title = format!(
         "{}: least certified settling budget vs torque limit",
         report.model
     );
     tradeoff_plot::tradeoff_figure(&png, &title, &series(&report.rows), report.budget_max)?;
-    written.push(png.display().to_string());
-    Ok(written)
+    Ok(png.display().to_string())
 }
 
 /// The rows grouped by control rate, as the figure's series.
