@@ -17,7 +17,7 @@ pub struct TradeoffArgs {
         long,
         value_delimiter = ',',
         allow_hyphen_values = true,
-        required = true
+        required_unless_present = "replot"
     )]
     pub torque_limits: Vec<f64>,
     /// Control rates (Hz), a second axis (default: the scenario's loop, or --control-rate).
@@ -143,7 +143,10 @@ fn replot(dir: &Path) -> Result<(), Box<dyn std::error::Error>> {
         .map_err(|e| crate::err(format!("{}: {e}", path.display())))?;
     let report: TradeoffReport = serde_json::from_str(&text)
         .map_err(|e| crate::err(format!("{}: not a trade-off report: {e}", path.display())))?;
-    println!("wrote {}", write(&dir.join("tradeoff.csv"), &report.to_csv())?);
+    println!(
+        "wrote {}",
+        write(&dir.join("tradeoff.csv"), &report.to_csv())?
+    );
     println!("wrote {}", plot(dir, &report)?);
     Ok(())
 }
