@@ -23,10 +23,12 @@
 //! premise re-estimated for them, and so on until it stops growing. Then `verify certify`
 //! runs the result (64 samples by default). If a run exceeds the premise, the bounds are
 //! raised to what the runs measured times [`MEASURED_MARGIN`] and the gains synthesised
-//! again. A torque limit is checked by the certificate; when the runs exceed it the
-//! synthesis stops and reports the peak torque the gains need. The gains and the
-//! certificate are written only when the certificate passes; otherwise the report says
-//! what was tried and the closest requirement met.
+//! again. Where the runs exceed the premise by more than [`LOST_LOOP_FACTOR`] right after a
+//! near miss, the stronger gains lost the loop, and the rounds stop ([`LostLoop`]). The
+//! plant saturates at a torque limit, so a commanded peak above it is no failure (the
+//! certificate's `after_saturation` proof); the peaks are reported when the synthesis
+//! fails. The gains and the certificate are written only when the certificate passes;
+//! otherwise the report says what was tried and the closest requirement met.
 //!
 //! **Premise time scale.** The premise is stated at a time scale `Δ`
 //! (`fxt_sim::assumptions::PREMISE_TIME_SCALE`, whose docs give the decomposition
@@ -92,6 +94,13 @@ pub struct ExponentGrid {
     /// `(b₁, g₁)` of (13)–(14).
     pub surface: &'static [(f64, f64)],
 }
+
+/// A certificate whose runs exceed the premise by more than this factor, right after a
+/// round whose runs exceeded it by at most [`NEAR_MISS_FACTOR`], found that the stronger
+/// gains lost the loop: the synthesis stops there ([`LostLoop`]).
+pub const LOST_LOOP_FACTOR: f64 = 10.0;
+/// See [`LOST_LOOP_FACTOR`].
+pub const NEAR_MISS_FACTOR: f64 = 2.0;
 
 /// Relative growth of the a-priori premise that makes a round synthesise again.
 const ESTIMATE_TOLERANCE: f64 = 0.05;
@@ -205,10 +214,29 @@ pub struct Synthesis<const N: usize> {
     /// the torque limit those gains meet. The program does not shape the gains for a
     /// torque limit; it only confirms one.
     pub closest_torque_limit: Option<Vec<f64>>,
+    /// When the premise rounds stopped because the gains lost the loop.
+    pub lost_loop: Option<LostLoop>,
     /// Notes on the template.
     pub notes: Vec<String>,
     /// Wall time (s).
     pub seconds: f64,
+}
+
+/// A round whose gains lost the loop after a near miss ([`LOST_LOOP_FACTOR`]). Raising
+/// the premise to what such runs measure only asks for stronger gains still, so the
+/// rounds stop and the report names the near miss.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct LostLoop {
+    /// The round whose gains lost the loop.
+    pub round: usize,
+    /// By how much its runs exceeded the premise.
+    pub factor: f64,
+    /// By how much the previous round's runs exceeded theirs.
+    pub previous_factor: f64,
+    /// The efforts of the two rounds' gains.
+    pub effort: f64,
+    /// The previous round's effort.
+    pub previous_effort: f64,
 }
 
 /// Why a synthesis could not start.
@@ -540,6 +568,8 @@ pub fn synthesize<G: GeneratedModel<N>, const N: usize>(
     let mut a_priori = 0;
     let mut last: Option<(ProofConstants, Vec<CoordinateResult>)> = None;
     let mut peaks: Option<Vec<f64>> = None;
+    let mut lost_loop = None;
+    let mut near_miss: Option<(f64, f64)> = None;
     for _ in 0..o.rounds.max(1) {
         let Some((k, r)) = solve_with_constants(&t, &premise, x, o) else {
             rounds.push(Round::new(&premise, &source, o.constants, None));
@@ -575,12 +605,29 @@ pub fn synthesize<G: GeneratedModel<N>, const N: usize>(
             return Ok(s);
         }
         round.certificate_failures = cert.failures.clone();
+        let factor = premise_exceeded(&cert, &premise).then_some(cert.assumptions.worst_ratio);
+        let this_effort = round.effort.unwrap_or(f64::NAN);
         rounds.push(round);
+        if let (Some(f), Some((previous_factor, previous_effort))) = (factor, near_miss) {
+            if f > LOST_LOOP_FACTOR {
+                lost_loop = Some(LostLoop {
+                    round: rounds.len() - 1,
+                    factor: f,
+                    previous_factor,
+                    effort: this_effort,
+                    previous_effort,
+                });
+                last = Some((k, r));
+                break;
+            }
+        }
+        near_miss = factor
+            .filter(|f| *f <= NEAR_MISS_FACTOR)
+            .map(|f| (f, this_effort));
         candidates.raise(&measured_premise(&cert));
-        let exceeded = premise_exceeded(&cert, &premise);
         premise = candidates.at(premise.time_scale);
         source = format!("raised to the certificate's measured maxima x {MEASURED_MARGIN}");
-        let first_failure = exceeded && premise.time_scale == bounds::PREMISE_TIME_SCALE;
+        let first_failure = factor.is_some() && premise.time_scale == bounds::PREMISE_TIME_SCALE;
         if let Some(c) = first_failure
             .then(|| choose_scale(&t, &k, &candidates, x, o, &r))
             .flatten()
@@ -606,7 +653,8 @@ pub fn synthesize<G: GeneratedModel<N>, const N: usize>(
     };
     let r = last.map(|l| l.1).unwrap_or_default();
     let mut s = done(None, r, rounds, None, closest, notes, started);
-    s.closest_torque_limit = peaks;
+    s.closest_torque_limit = peaks.filter(|_| lost_loop.is_none());
+    s.lost_loop = lost_loop;
     Ok(s)
 }
 
@@ -735,6 +783,7 @@ fn done<const N: usize>(
         certificate,
         closest_budget,
         closest_torque_limit: None,
+        lost_loop: None,
         notes,
         seconds: started.elapsed().as_secs_f64(),
     }

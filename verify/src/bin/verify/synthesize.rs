@@ -153,7 +153,14 @@ fn render(r: &serde_json::Value) -> String {
             row(&c["bound_to_measured"]["settling"], 2)
         );
     }
-    if r["ok"] != true {
+    if let Some(l) = syn["lost_loop"].as_object() {
+        let _ = writeln!(
+            s,
+            "  FAILED: round {}'s gains (effort {:.1}) lost the loop: a run exceeded the premise by {:.1}x, after round {}'s {:.3}x (effort {:.1}); raising the premise again would only ask for stronger gains (docs/bounds.md)",
+            l["round"], l["effort"].as_f64().unwrap_or(f64::NAN), l["factor"].as_f64().unwrap_or(f64::NAN),
+            l["round"].as_u64().unwrap_or(1).saturating_sub(1), l["previous_factor"].as_f64().unwrap_or(f64::NAN), l["previous_effort"].as_f64().unwrap_or(f64::NAN)
+        );
+    } else if r["ok"] != true {
         match syn["closest_budget"].as_f64() {
             Some(b) => {
                 let _ = writeln!(s, "  FAILED: the budget cannot be met at this accuracy with the last premise; closest budget met: {b:.4} s");
