@@ -7,6 +7,11 @@
 //!   then `settled_dt = 1e-3` with rollback.
 //! * `paper_robot/legacy`: the same sweep with the settings certificates used before —
 //!   a fixed 30 s horizon (the scenario's duration) at `dt = 1e-4` throughout.
+//! * `paper_robot_flown/flown`: the loop that flies — 1 kHz zero-order hold, the paper
+//!   robot's 500 N·m on every coordinate, encoder quantization 2π/2²⁰, the controller's q̈
+//!   estimate, the initial box |e(0)| ≤ 0.5 rad, |q̇(0)| ≤ 0.1 rad/s — with the gains
+//!   synthesised for it (`tests/gains/paper_robot_flown.toml`, the command in its header),
+//!   to compare with `paper_robot/current` in one run.
 //! * `floating_7dof/current`, `floating_7dof/dt5e-4`: SPART's 7-DOF free-floating arm
 //!   (`angle_tolerance = 1e-5`), gains `tests/gains/floating_7dof_snapped.toml`
 //!   (`verify synthesize --budget 10 --accuracy 1e-3`), at the default step and at
@@ -27,6 +32,23 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 const SAMPLES: usize = 64;
+
+/// The loop that flies on the paper robot (scenario TOML lines).
+const FLOWN_LOOP: &[&str] = &[
+    "[simulation]",
+    "mode = \"sampled\"",
+    "rate_hz = 1000.0",
+    "[controller]",
+    "acceleration = \"estimated\"",
+    "[requirement]",
+    "torque_limit = 500.0",
+    "[sensors]",
+    "quantization = 5.992e-6",
+    "[initial_set]",
+    "limits = false",
+    "e_box = 0.5",
+    "qd_box = 0.1",
+];
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
@@ -101,6 +123,16 @@ fn bench(c: &mut Criterion) {
             ("legacy", paper, sweep(16, Horizon::Scenario, None)),
         ],
         &root().join("verify/gains/synthesized_3s.toml"),
+    );
+    bench_sweep::<fxt_generated::paper_robot::Generated, 3>(
+        c,
+        "paper_robot_flown",
+        &[(
+            "flown",
+            scenario("paper_robot", FLOWN_LOOP),
+            sweep(2, Horizon::Bound, SweepOptions::default().settled_dt),
+        )],
+        &root().join("tests/gains/paper_robot_flown.toml"),
     );
     let name = "floating_7dof_snapped";
     bench_sweep::<fxt_tests::floating_7dof_snapped::Generated, 7>(
