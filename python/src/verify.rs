@@ -318,6 +318,38 @@ struct ScenarioArgs<'a, 'py> {
     budget: Option<f64>,
     accuracy: Option<&'a Bound<'py, PyAny>>,
     torque_limit: Option<&'a Bound<'py, PyAny>>,
+    flown: LoopArgs<'a, 'py>,
+}
+
+/// The flown loop's keyword arguments (the CLI's `--control-rate --quantization --noise-q
+/// --noise-qd --initial-error --initial-rate --torque-rate-limit`), one value or one per
+/// coordinate where the flag takes several.
+#[derive(Default)]
+struct LoopArgs<'a, 'py> {
+    control_rate: Option<f64>,
+    quantization: Option<&'a Bound<'py, PyAny>>,
+    noise_q: Option<&'a Bound<'py, PyAny>>,
+    noise_qd: Option<&'a Bound<'py, PyAny>>,
+    initial_error: Option<&'a Bound<'py, PyAny>>,
+    initial_rate: Option<&'a Bound<'py, PyAny>>,
+    torque_rate_limit: Option<&'a Bound<'py, PyAny>>,
+}
+
+impl LoopArgs<'_, '_> {
+    /// `patch` with these fields set.
+    fn fill(&self, patch: &mut ScenarioPatch) -> PyResult<()> {
+        let each = |v: Option<&Bound<'_, PyAny>>, name: &str| {
+            v.map(|v| values::numbers(v, name)).transpose()
+        };
+        patch.control_rate = self.control_rate;
+        patch.quantization = each(self.quantization, "quantization")?;
+        patch.noise_q = each(self.noise_q, "noise_q")?;
+        patch.noise_qd = each(self.noise_qd, "noise_qd")?;
+        patch.initial_error = each(self.initial_error, "initial_error")?;
+        patch.initial_rate = each(self.initial_rate, "initial_rate")?;
+        patch.torque_rate_limit = each(self.torque_rate_limit, "torque_rate_limit")?;
+        Ok(())
+    }
 }
 
 impl ScenarioArgs<'_, '_> {
@@ -328,16 +360,18 @@ impl ScenarioArgs<'_, '_> {
             .accuracy
             .map(|a| values::numbers(a, "accuracy"))
             .transpose()?;
+        let mut patch = ScenarioPatch {
+            values: overrides_of(self.overrides)?,
+            budget: self.budget,
+            accuracy,
+            torque_limit: self.torque_limit.map(torque_limit).transpose()?,
+            ..ScenarioPatch::default()
+        };
+        self.flown.fill(&mut patch)?;
         Ok(ScenarioRequest {
             source: source(self.scenario, "scenario", SCENARIO_DICT)?,
             model: Some(model.to_string()),
-            patch: ScenarioPatch {
-                values: overrides_of(self.overrides)?,
-                budget: self.budget,
-                accuracy,
-                torque_limit: self.torque_limit.map(torque_limit).transpose()?,
-                ..ScenarioPatch::default()
-            },
+            patch,
             ..ScenarioRequest::default()
         })
     }
@@ -396,13 +430,16 @@ fn gains_source(v: &Bound<'_, PyAny>, name: &str) -> PyResult<Source> {
 /// gain files. Keyword arguments are the CLI's flags: ``scenario`` (path or dict),
 /// ``overrides`` (dict of ``--set`` fields), ``budget``, ``accuracy``, ``torque_limit``
 /// (numbers or ``"urdf"``), ``gamma0``, ``rho_v``, ``eta_s``, ``t_bound``,
-/// ``t_rate_bound``, ``t_jump_bound``. Returns the report as a dict; ``report["ok"]`` is
+/// ``t_rate_bound``, ``t_jump_bound``, and the flown loop's ``control_rate`` (Hz),
+/// ``quantization``, ``noise_q``, ``noise_qd``, ``initial_error``, ``initial_rate``,
+/// ``torque_rate_limit``. Returns the report as a dict; ``report["ok"]`` is
 /// False when a check fails (nothing is raised for that).
 #[pyfunction]
 #[pyo3(signature = (
     model, gains, *, scenario = None, overrides = None, budget = None, accuracy = None,
     torque_limit = None, gamma0 = None, rho_v = None, eta_s = None, t_bound = None,
-    t_rate_bound = None, t_jump_bound = None
+    t_rate_bound = None, t_jump_bound = None, control_rate = None, quantization = None, noise_q = None, noise_qd = None,
+    initial_error = None, initial_rate = None, torque_rate_limit = None
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn check<'py>(
@@ -420,6 +457,13 @@ pub fn check<'py>(
     t_bound: Option<&Bound<'py, PyAny>>,
     t_rate_bound: Option<&Bound<'py, PyAny>>,
     t_jump_bound: Option<&Bound<'py, PyAny>>,
+    control_rate: Option<f64>,
+    quantization: Option<&Bound<'py, PyAny>>,
+    noise_q: Option<&Bound<'py, PyAny>>,
+    noise_qd: Option<&Bound<'py, PyAny>>,
+    initial_error: Option<&Bound<'py, PyAny>>,
+    initial_rate: Option<&Bound<'py, PyAny>>,
+    torque_rate_limit: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let request = CheckRequest {
         scenario: ScenarioArgs {
@@ -428,6 +472,15 @@ pub fn check<'py>(
             budget,
             accuracy,
             torque_limit,
+            flown: LoopArgs {
+                control_rate,
+                quantization,
+                noise_q,
+                noise_qd,
+                initial_error,
+                initial_rate,
+                torque_rate_limit,
+            },
         }
         .request(model)?,
         gains: gains_source(gains, "gains")?,
@@ -474,13 +527,16 @@ static SYNTHESIS: Mutex<()> = Mutex::new(());
 /// ``samples``, ``confirm`` (False: no certificate), ``seed``, ``search`` (False: keep the
 /// template's exponents and the default constants), ``rounds``, ``out`` (write the gain
 /// file there, and its certificate next to it, if it passes — the way to keep the full
-/// gain set for ``certify``). Returns the report as a dict; ``report["ok"]`` is False when
+/// gain set for ``certify``), and the flown loop's ``control_rate``, ``quantization``,
+/// ``noise_q``, ``noise_qd``, ``initial_error``, ``initial_rate``, ``torque_rate_limit``.
+/// Returns the report as a dict; ``report["ok"]`` is False when
 /// no certified gain set was found.
 #[pyfunction]
 #[pyo3(signature = (
     model, *, budget = None, accuracy = None, torque_limit = None, scenario = None,
     overrides = None, template = None, weights = None, min_gain = None, max_gain = None,
-    samples = None, confirm = true, seed = None, search = true, rounds = None, out = None
+    samples = None, confirm = true, seed = None, search = true, rounds = None, out = None, control_rate = None, quantization = None, noise_q = None, noise_qd = None,
+    initial_error = None, initial_rate = None, torque_rate_limit = None
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn synthesize<'py>(
@@ -501,6 +557,13 @@ pub fn synthesize<'py>(
     search: bool,
     rounds: Option<usize>,
     out: Option<PathBuf>,
+    control_rate: Option<f64>,
+    quantization: Option<&Bound<'py, PyAny>>,
+    noise_q: Option<&Bound<'py, PyAny>>,
+    noise_qd: Option<&Bound<'py, PyAny>>,
+    initial_error: Option<&Bound<'py, PyAny>>,
+    initial_rate: Option<&Bound<'py, PyAny>>,
+    torque_rate_limit: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let d = SynthOptions::default();
     let options = SynthOptions {
@@ -527,6 +590,15 @@ pub fn synthesize<'py>(
             budget,
             accuracy,
             torque_limit,
+            flown: LoopArgs {
+                control_rate,
+                quantization,
+                noise_q,
+                noise_qd,
+                initial_error,
+                initial_rate,
+                torque_rate_limit,
+            },
         }
         .request(model)?,
         template: template
@@ -576,7 +648,7 @@ fn shard(v: Option<&Bound<'_, PyAny>>) -> PyResult<Shard> {
 /// throughout), ``allow_simulation_only`` (a set-up outside the proof, such as the
 /// as-printed observer surface, gives a report of ``kind`` ``"simulation_only"`` instead of
 /// raising), ``out`` (also write the certificate there, atomically), and those of
-/// ``check``. Returns the certificate as a dict; ``certificate["ok"]`` is False when it
+/// ``check`` (with the flown loop's). Returns the certificate as a dict; ``certificate["ok"]`` is False when it
 /// fails or is simulation-only (nothing is raised for that). ``epsilon`` sizes the sweep
 /// so that its random draws (``certificate["guarantee"]["random_draws"]``, all samples but
 /// the three fixed ones) reach it.
@@ -587,7 +659,8 @@ fn shard(v: Option<&Bound<'_, PyAny>>) -> PyResult<Shard> {
     horizon = None, settled_dt = None, allow_simulation_only = false, out = None,
     scenario = None, overrides = None, budget = None, accuracy = None, torque_limit = None,
     gamma0 = None, rho_v = None, eta_s = None, t_bound = None, t_rate_bound = None,
-    t_jump_bound = None
+    t_jump_bound = None, control_rate = None, quantization = None, noise_q = None, noise_qd = None,
+    initial_error = None, initial_rate = None, torque_rate_limit = None
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn certify<'py>(
@@ -616,6 +689,13 @@ pub fn certify<'py>(
     t_bound: Option<&Bound<'py, PyAny>>,
     t_rate_bound: Option<&Bound<'py, PyAny>>,
     t_jump_bound: Option<&Bound<'py, PyAny>>,
+    control_rate: Option<f64>,
+    quantization: Option<&Bound<'py, PyAny>>,
+    noise_q: Option<&Bound<'py, PyAny>>,
+    noise_qd: Option<&Bound<'py, PyAny>>,
+    initial_error: Option<&Bound<'py, PyAny>>,
+    initial_rate: Option<&Bound<'py, PyAny>>,
+    torque_rate_limit: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let d = SweepRequest::default();
     let sweep = SweepRequest {
@@ -637,6 +717,15 @@ pub fn certify<'py>(
         budget,
         accuracy,
         torque_limit,
+        flown: LoopArgs {
+            control_rate,
+            quantization,
+            noise_q,
+            noise_qd,
+            initial_error,
+            initial_rate,
+            torque_rate_limit,
+        },
     }
     .request(model)?;
     scenario.patch.duration = duration;

@@ -179,6 +179,16 @@ def test_check_options_are_validated():
         (TABLE2, ["--samples", "2", "--seed", "5", "--budget", "3", "--accuracy", "1e-3"], {"samples": 2, "seed": 5, "budget": 3, "accuracy": 1e-3}),
         # epsilon 0.5 at confidence 0.9 needs ceil(ln 0.1 / ln 0.5) = 4 random draws, 7 runs.
         (SYNTH, ["--epsilon", "0.5", "--confidence", "0.9", "--seed", "2"], {"epsilon": 0.5, "confidence": 0.9, "seed": 2}),
+        # The flown loop's keywords, distinct per coordinate so that a swap shows.
+        (
+            SYNTH,
+            ["--samples", "2", "--seed", "4", "--control-rate", "1000", "--torque-limit", "500", "--quantization", "6e-6",
+             "--noise-q", "1e-6,2e-6,3e-6", "--noise-qd", "1e-5,2e-5,3e-5", "--initial-error", "0.5,0.4,0.3",
+             "--initial-rate", "0.1", "--torque-rate-limit", "1e5"],
+            {"samples": 2, "seed": 4, "control_rate": 1000, "torque_limit": 500, "quantization": 6e-6,
+             "noise_q": [1e-6, 2e-6, 3e-6], "noise_qd": np.array([1e-5, 2e-5, 3e-5]), "initial_error": [0.5, 0.4, 0.3],
+             "initial_rate": 0.1, "torque_rate_limit": 1e5},
+        ),
     ],
 )
 def test_certify_equals_the_cli_json(cli, tmp_path, gains, flags, kwargs):
@@ -189,6 +199,11 @@ def test_certify_equals_the_cli_json(cli, tmp_path, gains, flags, kwargs):
     if "epsilon" in kwargs:
         g = got["guarantee"]
         assert (g["samples"], g["random_draws"], g["epsilon"]) == (7, 4, 0.5)
+    if "control_rate" in kwargs:
+        loop = got["loop"]
+        assert (loop["control"], loop["control_rate_hz"]) == ("sampled", 1000.0)
+        assert loop["noise_qd"] == [1e-5, 2e-5, 3e-5] and loop["noise_q"] == [1e-6, 2e-6, 3e-6]
+        assert loop["torque_rate_limit"] == [1e5] * 3
     assert json.loads(out.read_text()) == got
 
 
