@@ -239,6 +239,27 @@ pub struct LostLoop {
     pub previous_effort: f64,
 }
 
+impl LostLoop {
+    /// Round `round`'s verdict: its runs exceeded the premise by `factor` (`None`: not at
+    /// all) with gains of effort `effort`, after a near miss `(factor, effort)` of the
+    /// previous round, if it was one.
+    fn after(
+        round: usize,
+        factor: Option<f64>,
+        effort: f64,
+        near_miss: Option<(f64, f64)>,
+    ) -> Option<Self> {
+        let (f, (previous_factor, previous_effort)) = (factor?, near_miss?);
+        (f > LOST_LOOP_FACTOR).then_some(Self {
+            round,
+            factor: f,
+            previous_factor,
+            effort,
+            previous_effort,
+        })
+    }
+}
+
 /// Why a synthesis could not start.
 #[derive(Debug, thiserror::Error)]
 pub enum SynthError {
@@ -608,18 +629,10 @@ pub fn synthesize<G: GeneratedModel<N>, const N: usize>(
         let factor = premise_exceeded(&cert, &premise).then_some(cert.assumptions.worst_ratio);
         let this_effort = round.effort.unwrap_or(f64::NAN);
         rounds.push(round);
-        if let (Some(f), Some((previous_factor, previous_effort))) = (factor, near_miss) {
-            if f > LOST_LOOP_FACTOR {
-                lost_loop = Some(LostLoop {
-                    round: rounds.len() - 1,
-                    factor: f,
-                    previous_factor,
-                    effort: this_effort,
-                    previous_effort,
-                });
-                last = Some((k, r));
-                break;
-            }
+        lost_loop = LostLoop::after(rounds.len() - 1, factor, this_effort, near_miss);
+        if lost_loop.is_some() {
+            last = Some((k, r));
+            break;
         }
         near_miss = factor
             .filter(|f| *f <= NEAR_MISS_FACTOR)
@@ -1067,4 +1080,26 @@ fn header<const N: usize>(
         "Certified by the certificate file next to this one (verify certify re-runs it).".into(),
     );
     h
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The loop counts as lost only for a large excess right after a near miss: not for a
+    /// large excess on its own (round 0's chatter, or gains that never held), nor for a
+    /// small one.
+    #[test]
+    fn a_lost_loop_is_a_large_excess_after_a_near_miss() {
+        let lost = LostLoop::after(3, Some(85.4), 188.0, Some((1.26, 124.0))).unwrap();
+        assert_eq!(
+            (lost.round, lost.factor, lost.previous_factor),
+            (3, 85.4, 1.26)
+        );
+        assert_eq!((lost.effort, lost.previous_effort), (188.0, 124.0));
+        assert!(LostLoop::after(0, Some(13.0), 75.0, None).is_none());
+        assert!(LostLoop::after(2, Some(1.2), 110.0, Some((1.5, 100.0))).is_none());
+        assert!(LostLoop::after(2, None, 110.0, Some((1.5, 100.0))).is_none());
+        assert!(LostLoop::after(2, Some(LOST_LOOP_FACTOR), 1.0, Some((1.0, 1.0))).is_none());
+    }
 }
