@@ -556,13 +556,6 @@ fn choose_scale<const N: usize>(
         .map(|(_, c)| c.clone())
 }
 
-/// Whether the certificate measured the rate or jump of `T` above `premise`'s bounds.
-fn premise_exceeded(cert: &Certificate, premise: &DisturbanceBounds) -> bool {
-    let over = |m: &[f64], b: &[f64]| m.iter().zip(b).any(|(m, b)| m > b);
-    let m = &cert.measured;
-    over(&m.sup_t_rate, &premise.t_rate_max) || over(&m.t_jump, &premise.t_jump)
-}
-
 /// Synthesises gains for experiment `x` on model `G` from template `template` (module
 /// docs). `work` is where the candidate gain file is written for its certificate.
 pub fn synthesize<G: GeneratedModel<N>, const N: usize>(
@@ -626,7 +619,7 @@ pub fn synthesize<G: GeneratedModel<N>, const N: usize>(
             return Ok(s);
         }
         round.certificate_failures = cert.failures.clone();
-        let factor = premise_exceeded(&cert, &premise).then_some(cert.assumptions.worst_ratio);
+        let factor = (!cert.assumptions.hold).then_some(cert.assumptions.worst_ratio);
         let this_effort = round.effort.unwrap_or(f64::NAN);
         rounds.push(round);
         lost_loop = LostLoop::after(rounds.len() - 1, factor, this_effort, near_miss);
