@@ -123,18 +123,8 @@ fn gain_struct(out: &mut String, ty: &str, doc: &str, n: usize, fields: &[(&str,
     let _ = writeln!(out, "}} {ty};\n");
 }
 
-fn types(out: &mut String, m: &ModelDesc, p: &str, up: &str) {
-    let n = m.dof;
-    let _ = writeln!(
-        out,
-        "/** URDF numbers of {name}, in this order (fxt_{mo}_params_default gives the URDF's values). */\ntypedef struct {p}_params {{",
-        name = m.name,
-        mo = m.module
-    );
-    for f in m.param_names {
-        let _ = writeln!(out, "    double {f};");
-    }
-    let _ = writeln!(out, "}} {p}_params;\n");
+/// The three gain structs of the controller's parts, `n` values per field.
+fn gain_structs(out: &mut String, n: usize, p: &str) {
     gain_struct(
         out,
         &format!("{p}_fasmdob_gains"),
@@ -156,6 +146,21 @@ fn types(out: &mut String, m: &ModelDesc, p: &str, up: &str) {
         n,
         CReachingGains::<1>::FIELDS,
     );
+}
+
+fn types(out: &mut String, m: &ModelDesc, p: &str, up: &str) {
+    let n = m.dof;
+    let _ = writeln!(
+        out,
+        "/** URDF numbers of {name}, in this order (fxt_{mo}_params_default gives the URDF's values). */\ntypedef struct {p}_params {{",
+        name = m.name,
+        mo = m.module
+    );
+    for f in m.param_names {
+        let _ = writeln!(out, "    double {f};");
+    }
+    let _ = writeln!(out, "}} {p}_params;\n");
+    gain_structs(out, n, p);
     let _ = write!(
         out,
         "/** All gains of the FASMDOB-NFTSMC (21). Set dof = {up}_DOF. */

@@ -391,14 +391,14 @@ fn torque_limit(t: &Bound<'_, PyAny>) -> PyResult<TorqueLimit> {
 }
 
 /// The proof-constant and premise arguments of `check` and `certify` (the CLI's
-/// `--gamma0 --rho-v --eta-s --t-bound --t-rate-bound --t-jump-bound`).
+/// `--gamma0 --rho-v --eta-s --t-max --t-rate-max --t-jump`).
 struct BoundArgs<'a, 'py> {
     gamma0: Option<f64>,
     rho_v: Option<f64>,
     eta_s: Option<f64>,
-    t_bound: Option<&'a Bound<'py, PyAny>>,
-    t_rate_bound: Option<&'a Bound<'py, PyAny>>,
-    t_jump_bound: Option<&'a Bound<'py, PyAny>>,
+    t_max: Option<&'a Bound<'py, PyAny>>,
+    t_rate_max: Option<&'a Bound<'py, PyAny>>,
+    t_jump: Option<&'a Bound<'py, PyAny>>,
 }
 
 impl BoundArgs<'_, '_> {
@@ -407,9 +407,9 @@ impl BoundArgs<'_, '_> {
             v.map(|v| values::numbers(v, name)).transpose()
         };
         let premise = PremiseBounds {
-            t_bound: list(self.t_bound, "t_bound")?,
-            t_rate_bound: list(self.t_rate_bound, "t_rate_bound")?,
-            t_jump_bound: list(self.t_jump_bound, "t_jump_bound")?,
+            t_max: list(self.t_max, "t_max")?,
+            t_rate_max: list(self.t_rate_max, "t_rate_max")?,
+            t_jump: list(self.t_jump, "t_jump")?,
         };
         CheckOptions::new(self.gamma0, self.rho_v, self.eta_s, premise)
             .map_err(|e| library_error(&e))
@@ -429,16 +429,16 @@ fn gains_source(v: &Bound<'_, PyAny>, name: &str) -> PyResult<Source> {
 /// ``reaching`` (and optionally ``constants``, ``premise``, ``requirement``), keys as in
 /// gain files. Keyword arguments are the CLI's flags: ``scenario`` (path or dict),
 /// ``overrides`` (dict of ``--set`` fields), ``budget``, ``accuracy``, ``torque_limit``
-/// (numbers or ``"urdf"``), ``gamma0``, ``rho_v``, ``eta_s``, ``t_bound``,
-/// ``t_rate_bound``, ``t_jump_bound``, and the flown loop's ``control_rate`` (Hz),
+/// (numbers or ``"urdf"``), ``gamma0``, ``rho_v``, ``eta_s``, ``t_max``,
+/// ``t_rate_max``, ``t_jump``, and the flown loop's ``control_rate`` (Hz),
 /// ``quantization``, ``noise_q``, ``noise_qd``, ``initial_error``, ``initial_rate``,
 /// ``torque_rate_limit``. Returns the report as a dict; ``report["ok"]`` is
 /// False when a check fails (nothing is raised for that).
 #[pyfunction]
 #[pyo3(signature = (
     model, gains, *, scenario = None, overrides = None, budget = None, accuracy = None,
-    torque_limit = None, gamma0 = None, rho_v = None, eta_s = None, t_bound = None,
-    t_rate_bound = None, t_jump_bound = None, control_rate = None, quantization = None, noise_q = None, noise_qd = None,
+    torque_limit = None, gamma0 = None, rho_v = None, eta_s = None, t_max = None,
+    t_rate_max = None, t_jump = None, control_rate = None, quantization = None, noise_q = None, noise_qd = None,
     initial_error = None, initial_rate = None, torque_rate_limit = None
 ))]
 #[allow(clippy::too_many_arguments)]
@@ -454,9 +454,9 @@ pub fn check<'py>(
     gamma0: Option<f64>,
     rho_v: Option<f64>,
     eta_s: Option<f64>,
-    t_bound: Option<&Bound<'py, PyAny>>,
-    t_rate_bound: Option<&Bound<'py, PyAny>>,
-    t_jump_bound: Option<&Bound<'py, PyAny>>,
+    t_max: Option<&Bound<'py, PyAny>>,
+    t_rate_max: Option<&Bound<'py, PyAny>>,
+    t_jump: Option<&Bound<'py, PyAny>>,
     control_rate: Option<f64>,
     quantization: Option<&Bound<'py, PyAny>>,
     noise_q: Option<&Bound<'py, PyAny>>,
@@ -488,9 +488,9 @@ pub fn check<'py>(
             gamma0,
             rho_v,
             eta_s,
-            t_bound,
-            t_rate_bound,
-            t_jump_bound,
+            t_max,
+            t_rate_max,
+            t_jump,
         }
         .options()?,
     };
@@ -636,6 +636,38 @@ fn shard(v: Option<&Bound<'_, PyAny>>) -> PyResult<Shard> {
     shard.map_err(|e| library_error(&e))
 }
 
+/// The sweep keywords of ``certify``, as given.
+struct SweepArgs<'a, 'py> {
+    samples: Option<usize>,
+    confidence: Option<f64>,
+    epsilon: Option<f64>,
+    seed: Option<u64>,
+    shard: Option<&'a Bound<'py, PyAny>>,
+    horizon: Option<&'a str>,
+    settled_dt: Option<f64>,
+    allow_simulation_only: bool,
+}
+
+impl SweepArgs<'_, '_> {
+    /// The [`SweepRequest`] they fill; the library's defaults where a keyword is absent.
+    fn request(self) -> PyResult<SweepRequest> {
+        let d = SweepRequest::default();
+        Ok(SweepRequest {
+            samples: self.samples,
+            confidence: self.confidence.unwrap_or(d.confidence),
+            epsilon: self.epsilon,
+            seed: self.seed.unwrap_or(d.seed),
+            shard: shard(self.shard)?,
+            horizon: match self.horizon {
+                Some(h) => h.parse().map_err(|e| library_error(&e))?,
+                None => d.horizon,
+            },
+            settled_dt: self.settled_dt.unwrap_or(d.settled_dt),
+            allow_simulation_only: self.allow_simulation_only,
+        })
+    }
+}
+
 /// Certifies a gain set (``verify certify --json``): the check, confirmed by a sweep of
 /// ``samples`` closed-loop runs under sampled perturbations (seeded by ``seed``).
 ///
@@ -658,8 +690,8 @@ fn shard(v: Option<&Bound<'_, PyAny>>) -> PyResult<Shard> {
     seed = None, shard = None, duration = None, dt = None,
     horizon = None, settled_dt = None, allow_simulation_only = false, out = None,
     scenario = None, overrides = None, budget = None, accuracy = None, torque_limit = None,
-    gamma0 = None, rho_v = None, eta_s = None, t_bound = None, t_rate_bound = None,
-    t_jump_bound = None, control_rate = None, quantization = None, noise_q = None, noise_qd = None,
+    gamma0 = None, rho_v = None, eta_s = None, t_max = None, t_rate_max = None,
+    t_jump = None, control_rate = None, quantization = None, noise_q = None, noise_qd = None,
     initial_error = None, initial_rate = None, torque_rate_limit = None
 ))]
 #[allow(clippy::too_many_arguments)]
@@ -686,9 +718,9 @@ pub fn certify<'py>(
     gamma0: Option<f64>,
     rho_v: Option<f64>,
     eta_s: Option<f64>,
-    t_bound: Option<&Bound<'py, PyAny>>,
-    t_rate_bound: Option<&Bound<'py, PyAny>>,
-    t_jump_bound: Option<&Bound<'py, PyAny>>,
+    t_max: Option<&Bound<'py, PyAny>>,
+    t_rate_max: Option<&Bound<'py, PyAny>>,
+    t_jump: Option<&Bound<'py, PyAny>>,
     control_rate: Option<f64>,
     quantization: Option<&Bound<'py, PyAny>>,
     noise_q: Option<&Bound<'py, PyAny>>,
@@ -697,20 +729,17 @@ pub fn certify<'py>(
     initial_rate: Option<&Bound<'py, PyAny>>,
     torque_rate_limit: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let d = SweepRequest::default();
-    let sweep = SweepRequest {
+    let sweep = SweepArgs {
         samples,
-        confidence: confidence.unwrap_or(d.confidence),
+        confidence,
         epsilon,
-        seed: seed.unwrap_or(d.seed),
-        shard: self::shard(shard)?,
-        horizon: match horizon {
-            Some(h) => h.parse().map_err(|e| library_error(&e))?,
-            None => d.horizon,
-        },
-        settled_dt: settled_dt.unwrap_or(d.settled_dt),
+        seed,
+        shard,
+        horizon,
+        settled_dt,
         allow_simulation_only,
-    };
+    }
+    .request()?;
     let mut scenario = ScenarioArgs {
         scenario,
         overrides,
@@ -737,9 +766,9 @@ pub fn certify<'py>(
             gamma0,
             rho_v,
             eta_s,
-            t_bound,
-            t_rate_bound,
-            t_jump_bound,
+            t_max,
+            t_rate_max,
+            t_jump,
         }
         .options()?,
         sweep,

@@ -237,7 +237,7 @@ def test_array_mutants_raise_or_return_finite_values(models, capsys):
 # ----------------------------------------------------------------------------------------
 
 SYNTH = "verify/gains/synthesized_3s.toml"
-PREMISE = {"t_bound": [1.0, 4.7, 24.0], "t_rate_bound": 0.7, "t_jump_bound": 0.01}
+PREMISE = {"t_max": [1.0, 4.7, 24.0], "t_rate_max": 0.7, "t_jump": 0.01}
 SHORT = {"duration": 0.01, "simulation": {"dt": 1e-3}}
 
 

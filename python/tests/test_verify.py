@@ -42,8 +42,8 @@ CHECK_CASES = [
     (SYNTH, ["--budget", "3", "--accuracy", "1e-3"], {"budget": 3, "accuracy": 1e-3}),
     (
         TABLE2,
-        ["--gamma0", "0.4", "--eta-s", "0.6", "--t-bound", "5", "--t-rate-bound", "2,3,4", "--accuracy", "2e-3,1e-3,5e-4"],
-        {"gamma0": 0.4, "eta_s": 0.6, "t_bound": 5, "t_rate_bound": [2, 3, 4], "accuracy": np.array([2e-3, 1e-3, 5e-4])},
+        ["--gamma0", "0.4", "--eta-s", "0.6", "--t-max", "5", "--t-rate-max", "2,3,4", "--accuracy", "2e-3,1e-3,5e-4"],
+        {"gamma0": 0.4, "eta_s": 0.6, "t_max": 5, "t_rate_max": [2, 3, 4], "accuracy": np.array([2e-3, 1e-3, 5e-4])},
     ),
     (SYNTH, ["--set", "requirement.budget=2.5", "--torque-limit", "100,80,60"], {"overrides": {"requirement.budget": 2.5}, "torque_limit": [100, 80, 60]}),
     (SYNTH, ["--scenario", "verify/scenarios/case1_b1_in_bound.toml"], {"scenario": "verify/scenarios/case1_b1_in_bound.toml"}),
@@ -134,7 +134,7 @@ def test_check_errors_have_the_cli_messages(cli):
         (["check", "--model", "no_such_robot", "--gains", TABLE2], lambda: fxt.check("no_such_robot", TABLE2), ValueError),
         (["check", "--gains", "no/such/gains.toml"], lambda: fxt.check(MODEL, "no/such/gains.toml"), FileNotFoundError),
         (["check", "--gains", TABLE2, "--scenario", "no/such.toml"], lambda: fxt.check(MODEL, TABLE2, scenario="no/such.toml"), FileNotFoundError),
-        (["check", "--gains", TABLE2, "--t-bound", "1,2"], lambda: fxt.check(MODEL, TABLE2, t_bound=[1, 2]), ValueError),
+        (["check", "--gains", TABLE2, "--t-max", "1,2"], lambda: fxt.check(MODEL, TABLE2, t_max=[1, 2]), ValueError),
         (["check", "--gains", TABLE2, "--torque-limit", "1,2"], lambda: fxt.check(MODEL, TABLE2, torque_limit=[1, 2]), ValueError),
         (["check", "--gains", TABLE2, "--set", "requirement.accuracy=-1"], lambda: fxt.check(MODEL, TABLE2, overrides={"requirement": {"accuracy": -1}}), ValueError),
     ]

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """List every non-test Rust function on the core path with its line count.
 
-Scans verify/**/src, control/src and codegen/src (from the repository root, or
+Scans verify/**/src and the src/ of control, codegen, generated, ffi, python and
+mutate (from the repository root, or
 the directory given as the first argument). Test code is skipped: files named
 tests.rs or under a tests/ directory, and `#[cfg(test)]` items (modules or
 functions). A function's length runs from its `fn` line to its closing brace,
@@ -118,7 +119,7 @@ def functions(path):
 def sources(root):
     """Core-path Rust sources below `root`, test files excluded."""
     dirs = [p for p in (root / "verify").glob("**/src") if "target" not in p.parts]
-    dirs += [root / "control" / "src", root / "codegen" / "src"]
+    dirs += [root / d / "src" for d in ("control", "codegen", "generated", "ffi", "python", "mutate")]
     for d in sorted(set(dirs)):
         for f in sorted(d.rglob("*.rs")):
             rel = f.relative_to(root)

@@ -55,7 +55,7 @@ run dynamics_paper dynamics --model paper_robot --q 0,0.3,-0.3 --qd 0.1,0.2,0.3 
 run dynamics_iiwa dynamics --model iiwa_gravity --q $q7 --qd $q7 --json
 run check_table2 check --model paper_robot --gains verify/gains/paper_table2.toml --json
 run check_synth check --model paper_robot --gains verify/gains/synthesized_3s.toml --budget 3 --accuracy 1e-3 --json
-run check_flags check --gains verify/gains/synthesized_3s.toml --gamma0 0.4 --t-bound 20 --t-rate-bound 5,6,7 --torque-limit urdf --json
+run check_flags check --gains verify/gains/synthesized_3s.toml --gamma0 0.4 --t-max 20 --t-rate-max 5,6,7 --torque-limit urdf --json
 run synth_paper synthesize --model paper_robot --budget 3 --accuracy 1e-3 --samples 8 --out "$tmp/synth_paper.toml" --json
 run synth_iiwa synthesize --model iiwa_gravity --budget 5 --accuracy 1e-3 --samples 8 --rounds 3 --out "$tmp/synth_iiwa.toml" --json
 run certify_paper certify --model paper_robot --gains verify/gains/synthesized_3s.toml --samples 16 --out "$tmp/cert_paper.json" --json

@@ -28,7 +28,7 @@ fn meets_the_requirement<G: GeneratedModel<N>, const N: usize>(
     sc.requirement.budget = Some(10.0);
     sc.requirement.torque_limit = torque_limit;
     let label = format!("(default scenario of {})", G::NAME);
-    let x = Experiment::<N>::new::<G>(&sc, &label).unwrap();
+    let experiment = Experiment::<N>::new::<G>(&sc, &label).unwrap();
     let o = SynthOptions {
         samples: 3,
         search_exponents: false,
@@ -41,7 +41,7 @@ fn meets_the_requirement<G: GeneratedModel<N>, const N: usize>(
         std::process::id()
     ));
     let s = synth::synthesize::<G, N>(
-        &x,
+        &experiment,
         &default_gains::<N>(),
         &o,
         &work,

@@ -77,8 +77,8 @@ fn samples_are_deterministic_and_cover_the_classes() {
     sc.requirement.torque_limit = Some(fxt_verify::scenario::TorqueLimitSpec::Urdf(
         fxt_verify::scenario::UrdfKeyword::None,
     ));
-    let x = Experiment::<3>::new::<Generated>(&sc, &label).unwrap();
-    let req = &x.requirement;
+    let experiment = Experiment::<3>::new::<Generated>(&sc, &label).unwrap();
+    let req = &experiment.requirement;
     assert_eq!(
         req.initial_error_source,
         ["box", "URDF limits", "URDF limits"]
@@ -90,14 +90,20 @@ fn samples_are_deterministic_and_cover_the_classes() {
         .unwrap()
         .0;
     assert!((req.initial_error[1][0] - (urdf_limit + 0.3)).abs() < 1e-12);
-    assert_eq!(certify::sample(&x, 1, 5), certify::sample(&x, 1, 5));
-    assert_ne!(certify::sample(&x, 1, 5), certify::sample(&x, 1, 6));
+    assert_eq!(
+        certify::sample(&experiment, 1, 5),
+        certify::sample(&experiment, 1, 5)
+    );
     assert_ne!(
-        certify::sample(&x, 1, 5),
-        certify::sample(&x, 2, 5),
+        certify::sample(&experiment, 1, 5),
+        certify::sample(&experiment, 1, 6)
+    );
+    assert_ne!(
+        certify::sample(&experiment, 1, 5),
+        certify::sample(&experiment, 2, 5),
         "the seed matters"
     );
-    let s0 = certify::sample(&x, 1, 0);
+    let s0 = certify::sample(&experiment, 1, 0);
     for (a, b) in s0.e0.iter().zip([-0.3, 0.3, 0.3]) {
         assert!(
             (a - b).abs() < 1e-12,
@@ -105,7 +111,10 @@ fn samples_are_deterministic_and_cover_the_classes() {
             s0.e0
         );
     }
-    let (c1, c2) = (certify::sample(&x, 1, 1), certify::sample(&x, 1, 2));
+    let (c1, c2) = (
+        certify::sample(&experiment, 1, 1),
+        certify::sample(&experiment, 1, 2),
+    );
     for i in 0..3 {
         let lim = req.initial_error[i];
         assert!(
@@ -119,7 +128,7 @@ fn samples_are_deterministic_and_cover_the_classes() {
         );
     }
     for k in 3..60 {
-        let s = certify::sample(&x, 1, k);
+        let s = certify::sample(&experiment, 1, k);
         for i in 0..3 {
             assert!(s.e0[i] >= req.initial_error[i][0] && s.e0[i] <= req.initial_error[i][1]);
             assert!(s.qd0[i].abs() <= req.initial_velocity[i]);
@@ -213,8 +222,8 @@ fn a_premise_below_the_runs_fails_as_the_premise_not_as_a_bound() {
     // (assumptions_hold = false), besides whatever else fails.
     let (sc, label) = quick_scenario();
     let tiny = CheckOptions {
-        t_rate_bound: Some(vec![1e-3]),
-        t_jump_bound: Some(vec![1e-6]),
+        t_rate_max: Some(vec![1e-3]),
+        t_jump: Some(vec![1e-6]),
         ..CheckOptions::default()
     };
     let gains = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("gains/synthesized_3s.toml");

@@ -18,9 +18,9 @@ fn table2_path() -> std::path::PathBuf {
 /// A given premise keeps these tests fast and independent of the estimate.
 fn options() -> CheckOptions {
     CheckOptions {
-        t_bound: Some(vec![10.0]),
-        t_rate_bound: Some(vec![2.0]),
-        t_jump_bound: Some(vec![0.0]),
+        t_max: Some(vec![10.0]),
+        t_rate_max: Some(vec![2.0]),
+        t_jump: Some(vec![0.0]),
         ..CheckOptions::default()
     }
 }
@@ -243,11 +243,11 @@ fn cli_json_has_the_documented_shape() {
         "--gains",
         p.to_str().unwrap(),
         "--json",
-        "--t-bound",
+        "--t-max",
         "10",
-        "--t-rate-bound",
+        "--t-rate-max",
         "2,2,2",
-        "--t-jump-bound",
+        "--t-jump",
         "0",
     ]);
     // Table 2 fails a constraint: non-zero exit, JSON still printed.
@@ -320,16 +320,16 @@ fn cli_negative_flag_values_get_range_errors() {
     let p = p.to_str().unwrap();
     for (args, want) in [
         (
-            &["--t-bound", "-1,2,3"][..],
-            "--t-bound: value 1 is -1; it must be finite and >= 0",
+            &["--t-max", "-1,2,3"][..],
+            "--t-max: value 1 is -1; it must be finite and >= 0",
         ),
         (
-            &["--t-rate-bound", "2,-0.5,1"][..],
-            "--t-rate-bound: value 2 is -0.5",
+            &["--t-rate-max", "2,-0.5,1"][..],
+            "--t-rate-max: value 2 is -0.5",
         ),
         (
-            &["--t-rate-bound", "2,1"][..],
-            "--t-rate-bound has 2 values; the model has 3 coordinates",
+            &["--t-rate-max", "2,1"][..],
+            "--t-rate-max has 2 values; the model has 3 coordinates",
         ),
         (
             &["--set", "uncertainty.nominal_factor_range=[-1.0, 1.0]"][..],

@@ -118,9 +118,9 @@ fn gain_kind(e: &gains_file::GainFileError) -> &'static str {
 /// `verify check` on the paper robot's default scenario, through its library entry.
 fn check_3dof(text: String) -> Outcome {
     let premise = PremiseBounds {
-        t_bound: Some(vec![1.0, 4.7, 24.0]),
-        t_rate_bound: Some(vec![0.7]),
-        t_jump_bound: Some(vec![0.01]),
+        t_max: Some(vec![1.0, 4.7, 24.0]),
+        t_rate_max: Some(vec![0.7]),
+        t_jump: Some(vec![0.01]),
     };
     let request = CheckRequest {
         scenario: ScenarioRequest {
@@ -439,11 +439,11 @@ fn flag_commands() -> Vec<FlagBase> {
         "0.5",
         "--eta-s",
         "0.7",
-        "--t-bound",
+        "--t-max",
         "1,4.7,24",
-        "--t-rate-bound",
+        "--t-rate-max",
         "0.7",
-        "--t-jump-bound",
+        "--t-jump",
         "0.01",
     ];
     let simulate = [
@@ -504,9 +504,9 @@ fn flag_commands() -> Vec<FlagBase> {
                 "--gamma0",
                 "--rho-v",
                 "--eta-s",
-                "--t-bound",
-                "--t-rate-bound",
-                "--t-jump-bound",
+                "--t-max",
+                "--t-rate-max",
+                "--t-jump",
             ],
             fixed_lines: vec![],
         },
@@ -518,9 +518,9 @@ fn flag_commands() -> Vec<FlagBase> {
                 "--accuracy",
                 "--torque-limit",
                 "--gamma0",
-                "--t-bound",
-                "--t-rate-bound",
-                "--t-jump-bound",
+                "--t-max",
+                "--t-rate-max",
+                "--t-jump",
             ],
             fixed_lines: vec![],
         },

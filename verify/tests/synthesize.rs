@@ -43,11 +43,17 @@ fn quick() -> SynthOptions {
 #[test]
 fn synthesized_gains_meet_the_requirement_under_verify_check() {
     let (sc, label) = scenario(3.0);
-    let x = Experiment::<3>::new::<Model>(&sc, &label).unwrap();
+    let experiment = Experiment::<3>::new::<Model>(&sc, &label).unwrap();
     let t = fxt_verify::scenario::default_gains::<3>();
     let work = tmp("check").join("g.toml");
-    let s = synth::synthesize::<Model, 3>(&x, &t, &quick(), &work, &fxt_verify::certify::Silent)
-        .unwrap();
+    let s = synth::synthesize::<Model, 3>(
+        &experiment,
+        &t,
+        &quick(),
+        &work,
+        &fxt_verify::certify::Silent,
+    )
+    .unwrap();
     let f = s.file.expect("3 s and 1e-3 are feasible");
     for c in &s.coordinates {
         assert!(
@@ -101,9 +107,9 @@ fn an_impossible_budget_reports_the_closest_one() {
     };
     // With the URDF's 500 N·m the budget is below the least time the actuators allow:
     // refused with the numbers.
-    let x = Experiment::<3>::new::<Model>(&sc, &label).unwrap();
+    let experiment = Experiment::<3>::new::<Model>(&sc, &label).unwrap();
     let e = synth::synthesize::<Model, 3>(
-        &x,
+        &experiment,
         &t,
         &o,
         &tmp("least").join("g.toml"),
@@ -119,9 +125,9 @@ fn an_impossible_budget_reports_the_closest_one() {
     sc.requirement.torque_limit = Some(fxt_verify::scenario::TorqueLimitSpec::Urdf(
         fxt_verify::scenario::UrdfKeyword::None,
     ));
-    let x = Experiment::<3>::new::<Model>(&sc, &label).unwrap();
+    let experiment = Experiment::<3>::new::<Model>(&sc, &label).unwrap();
     let s = synth::synthesize::<Model, 3>(
-        &x,
+        &experiment,
         &t,
         &o,
         &tmp("closest").join("g.toml"),
@@ -138,9 +144,9 @@ fn an_impossible_budget_reports_the_closest_one() {
     sc.requirement.torque_limit = Some(fxt_verify::scenario::TorqueLimitSpec::Urdf(
         fxt_verify::scenario::UrdfKeyword::None,
     ));
-    let x = Experiment::<3>::new::<Model>(&sc, &label).unwrap();
+    let experiment = Experiment::<3>::new::<Model>(&sc, &label).unwrap();
     let s = synth::synthesize::<Model, 3>(
-        &x,
+        &experiment,
         &t,
         &o,
         &tmp("closest2").join("g.toml"),
@@ -153,11 +159,11 @@ fn an_impossible_budget_reports_the_closest_one() {
 #[test]
 fn a_heavy_weight_lowers_its_gain() {
     let (sc, label) = scenario(3.0);
-    let x = Experiment::<3>::new::<Model>(&sc, &label).unwrap();
+    let experiment = Experiment::<3>::new::<Model>(&sc, &label).unwrap();
     let t = fxt_verify::scenario::default_gains::<3>();
     let ks = GAINS.iter().position(|g| g.1 == "K_s").unwrap();
     let plain = synth::synthesize::<Model, 3>(
-        &x,
+        &experiment,
         &t,
         &quick(),
         &tmp("w1").join("g.toml"),
@@ -167,7 +173,7 @@ fn a_heavy_weight_lowers_its_gain() {
     let mut o = quick();
     o.weights[ks] = 20.0;
     let heavy = synth::synthesize::<Model, 3>(
-        &x,
+        &experiment,
         &t,
         &o,
         &tmp("w2").join("g.toml"),
@@ -318,4 +324,36 @@ fn a_failed_premise_under_quantization_moves_to_a_larger_time_scale() {
     assert!(scale(1) > 0.01, "{}", rounds[1]);
     let source = rounds[1]["source"].as_str().unwrap();
     assert!(source.contains("(of least effort)"), "{source}");
+}
+
+/// An accuracy below what the measurements allow is refused before any program is
+/// solved, with the floor's numbers: an encoder step of 0.004 rad allows no better than
+/// 0.002 rad, a noise of 0.003 rad no better than 0.003 rad (the larger of the two).
+#[test]
+fn an_accuracy_below_the_encoder_or_the_noise_is_refused_with_the_floor() {
+    let refuse = |extra: &[&str]| {
+        let out = Command::new(env!("CARGO_BIN_EXE_verify"))
+            .args(["synthesize", "--budget", "10", "--accuracy", "1e-3"])
+            .args(["--control-rate", "1000"])
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(!out.status.success());
+        String::from_utf8_lossy(&out.stderr).into_owned()
+    };
+    let e = refuse(&["--quantization", "0.004"]);
+    assert!(
+        e.contains("below what the measurements allow on coordinate 0") && e.contains("2.0000e-3"),
+        "{e}"
+    );
+    let e = refuse(&["--quantization", "0.004", "--noise-q", "0,0.003,0"]);
+    assert!(
+        e.contains("coordinate 0") && e.contains("2.0000e-3"),
+        "{e}"
+    );
+    let e = refuse(&["--quantization", "1e-4", "--noise-q", "0,0.003,0"]);
+    assert!(
+        e.contains("coordinate 1") && e.contains("3.0000e-3"),
+        "{e}"
+    );
 }

@@ -38,16 +38,16 @@ pub struct LoopRecord {
 
 impl LoopRecord {
     /// The loop of experiment `x`.
-    pub fn of<const N: usize>(x: &fxt_sim::scenario::Experiment<N>) -> Self {
+    pub fn of<const N: usize>(experiment: &fxt_sim::scenario::Experiment<N>) -> Self {
         use fxt_sim::scenario::AccelKind;
         use fxt_sim::sim::ControlMode;
-        let (control, rate) = match x.config.mode {
+        let (control, rate) = match experiment.config.mode {
             ControlMode::Continuous => ("continuous-time ideal", None),
             ControlMode::Sampled { rate_hz } => ("sampled", Some(rate_hz)),
         };
-        let c = &x.scenario.controller;
+        let c = &experiment.scenario.controller;
         let estimated = c.acceleration == AccelKind::Estimated;
-        let s = &x.config.sensors;
+        let s = &experiment.config.sensors;
         Self {
             control: control.into(),
             control_rate_hz: rate,
@@ -56,8 +56,8 @@ impl LoopRecord {
             noise_qd: s.noise_qd.clone(),
             acceleration: if estimated { "estimated" } else { "plant" }.into(),
             acceleration_cutoff_hz: estimated.then_some(c.acceleration_cutoff_hz),
-            torque_limit: x.config.actuators.torque_limit.clone(),
-            torque_rate_limit: x.config.actuators.rate_limit.clone(),
+            torque_limit: experiment.config.actuators.torque_limit.clone(),
+            torque_rate_limit: experiment.config.actuators.rate_limit.clone(),
         }
     }
 }

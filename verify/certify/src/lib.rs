@@ -175,7 +175,7 @@ fn coverage_of(sc: &Scenario, label: &str, o: &SweepOptions) -> Result<Coverage,
 /// A sweep set up: the experiment with the run length and settled step, the check report,
 /// the probe and the judge.
 struct Prepared<const N: usize> {
-    x: Experiment<N>,
+    experiment: Experiment<N>,
     report: check::CheckReport,
     probe: fxt_sim::sim::ProbeConfig,
     judge: Judge,
@@ -197,19 +197,19 @@ fn prepare<G: GeneratedModel<N>, const N: usize>(
     let mut sc = sc.clone();
     check::merge_requirement(&mut sc, f);
     let coverage = coverage_of(&sc, label, o)?;
-    let mut x = Experiment::<N>::with_gains::<G>(&sc, label, &f.gains)?;
-    let report = check::check_experiment::<G, N>(&x, &gains.label, f, co)?;
+    let mut experiment = Experiment::<N>::with_gains::<G>(&sc, label, &f.gains)?;
+    let report = check::check_experiment::<G, N>(&experiment, &gains.label, f, co)?;
     let bound = report
         .chain
         .settling_bounds()
         .into_iter()
         .fold(0.0, f64::max);
-    let steady_from = x.requirement.budget.unwrap_or(bound).min(bound);
+    let steady_from = experiment.requirement.budget.unwrap_or(bound).min(bound);
     let duration = sweep::horizon(o.horizon, bound, sc.duration);
-    x.config.duration = duration;
-    x.config.settled_dt = o.settled_dt;
+    experiment.config.duration = duration;
+    experiment.config.settled_dt = o.settled_dt;
     let probe = probe_config(
-        &x.requirement,
+        &experiment.requirement,
         &report.chain,
         &report.premise.bounds,
         steady_from,
@@ -217,7 +217,7 @@ fn prepare<G: GeneratedModel<N>, const N: usize>(
     );
     let judge = Judge::new(&report, coverage.kind);
     Ok(Prepared {
-        x,
+        experiment,
         report,
         probe,
         judge,
@@ -247,16 +247,16 @@ pub fn certify_model<G: GeneratedModel<N>, const N: usize>(
     let mut runs: Vec<RunResult> = indices
         .par_iter()
         .map(|&k| {
-            let r = run_sample::<G, N>(&p.x, &sample(&p.x, o.seed, k), &p.probe);
+            let r = run_sample::<G, N>(&p.experiment, &sample(&p.experiment, o.seed, k), &p.probe);
             observer.run_done(p.judge.violates(&r));
             r
         })
         .collect();
     observer.finished();
-    let integrator_check =
-        (o.shard.1 == 1).then(|| recheck::recheck::<G, N>(&p.x, &p.probe, o, &p.judge, &mut runs));
+    let integrator_check = (o.shard.1 == 1)
+        .then(|| recheck::recheck::<G, N>(&p.experiment, &p.probe, o, &p.judge, &mut runs));
     // The scenario as stored: its gain file is the certificate's own `gains_file`.
-    let mut stored = p.x.scenario.clone();
+    let mut stored = p.experiment.scenario.clone();
     stored.gains.file = None;
     let id = Identity {
         model: G::NAME,
@@ -266,7 +266,7 @@ pub fn certify_model<G: GeneratedModel<N>, const N: usize>(
         scenario: label,
         scenario_toml: stored.to_toml(),
         check_options: co.clone(),
-        flown_loop: LoopRecord::of(&p.x),
+        flown_loop: LoopRecord::of(&p.experiment),
         coverage: p.coverage.clone(),
     };
     Ok(assemble(
@@ -502,7 +502,13 @@ impl ModelVisitor for MergeOn<'_> {
             self.sweep,
             &first.check_options,
         )?;
-        let check = recheck::recheck::<G, N>(&p.x, &p.probe, self.sweep, &p.judge, &mut self.runs);
+        let check = recheck::recheck::<G, N>(
+            &p.experiment,
+            &p.probe,
+            self.sweep,
+            &p.judge,
+            &mut self.runs,
+        );
         let id = Identity {
             model: &first.model,
             model_sha256: first.model_sha256.clone(),
@@ -511,7 +517,7 @@ impl ModelVisitor for MergeOn<'_> {
             scenario: &first.scenario,
             scenario_toml: first.scenario_toml.clone(),
             check_options: first.check_options.clone(),
-            flown_loop: LoopRecord::of(&p.x),
+            flown_loop: LoopRecord::of(&p.experiment),
             coverage: p.coverage.clone(),
         };
         Ok(assemble(

@@ -78,13 +78,13 @@ fn closest_to_limits(runs: &[RunResult], judge: &Judge) -> Vec<usize> {
 /// Re-runs the runs of `runs` closest to each limit at `x`'s fine step throughout (`x`
 /// set up as for the sweep), replaces them, and reports the change.
 pub fn recheck<G: GeneratedModel<N>, const N: usize>(
-    x: &Experiment<N>,
+    experiment: &Experiment<N>,
     probe: &ProbeConfig,
     o: &SweepOptions,
     judge: &Judge,
     runs: &mut [RunResult],
 ) -> IntegratorCheck {
-    let dt = match x.config.integrator {
+    let dt = match experiment.config.integrator {
         fxt_sim::sim::Integrator::Rk4 { dt } => dt,
         fxt_sim::sim::Integrator::Dopri5(_) => f64::NAN,
     };
@@ -99,7 +99,7 @@ pub fn recheck<G: GeneratedModel<N>, const N: usize>(
     if o.settled_dt.is_none() {
         return check;
     }
-    let mut fine = x.clone();
+    let mut fine = experiment.clone();
     fine.config.settled_dt = None;
     // The re-runs are independent: in parallel, then compared in the order picked.
     let (picked, already_fine): (Vec<usize>, Vec<usize>) = closest_to_limits(runs, judge)

@@ -112,10 +112,10 @@ pub fn is_random_draw(k: usize) -> bool {
 /// samples 1 and 2 are opposite corners of the initial set (alternating low/high ends,
 /// the velocity box's corners); the rest are uniform over every class (each from its own
 /// generator seeded by `(seed, k)`, so shards and threads do not change them).
-pub fn sample<const N: usize>(x: &Experiment<N>, seed: u64, k: usize) -> Sample {
-    let req: &Requirement = &x.requirement;
-    let r0 = x.reference.reference(0.0);
-    let nominal = x.scenario.uncertainty.nominal_factor;
+pub fn sample<const N: usize>(experiment: &Experiment<N>, seed: u64, k: usize) -> Sample {
+    let req: &Requirement = &experiment.requirement;
+    let r0 = experiment.reference.reference(0.0);
+    let nominal = experiment.scenario.uncertainty.nominal_factor;
     let corner = |flip: bool| Sample {
         index: k,
         e0: (0..N)
@@ -131,8 +131,8 @@ pub fn sample<const N: usize>(x: &Experiment<N>, seed: u64, k: usize) -> Sample 
     match k {
         0 => Sample {
             index: 0,
-            e0: (0..N).map(|i| x.initial.q[i] - r0.q[i]).collect(),
-            qd0: x.initial.qd.to_vec(),
+            e0: (0..N).map(|i| experiment.initial.q[i] - r0.q[i]).collect(),
+            qd0: experiment.initial.qd.to_vec(),
             disturbance_amplitude: 1.0,
             disturbance_frequency: 1.0,
             nominal_factor: nominal,
@@ -222,11 +222,11 @@ pub fn probe_config(
 
 /// Runs sample `s` of experiment `x` on model `G` with probe `probe`.
 pub fn run_sample<G: GeneratedModel<N>, const N: usize>(
-    x: &Experiment<N>,
+    experiment: &Experiment<N>,
     s: &Sample,
     probe: &ProbeConfig,
 ) -> RunResult {
-    let r0 = x.reference.reference(0.0);
+    let r0 = experiment.reference.reference(0.0);
     let p = Perturbation {
         initial: Some(InitialState {
             q: core::array::from_fn(|i| r0.q[i] + s.e0[i]),
@@ -236,13 +236,13 @@ pub fn run_sample<G: GeneratedModel<N>, const N: usize>(
         disturbance_speed: s.disturbance_frequency,
         nominal_factor: Some(s.nominal_factor),
         // Each run its own noise stream (the scenario's seed, offset by the sample index).
-        sensor_seed: Some(x.config.sensors.seed.wrapping_add(s.index as u64)),
+        sensor_seed: Some(experiment.config.sensors.seed.wrapping_add(s.index as u64)),
     };
     let o = RunOptions {
         record: false,
         probe: Some(probe.clone()),
     };
-    match x.run::<G>(&p, &o) {
+    match experiment.run::<G>(&p, &o) {
         Ok(run) => RunResult {
             sample: s.clone(),
             probe: run.metrics.probe,

@@ -160,12 +160,12 @@ pub struct CheckOptions {
     pub constants: Option<ProofConstants>,
     /// `|T|` bounds instead of the gain file's or the estimate (one value or one per
     /// coordinate).
-    pub t_bound: Option<Vec<f64>>,
+    pub t_max: Option<Vec<f64>>,
     /// `|Ṫ|` bounds (at the premise time scale), likewise.
-    pub t_rate_bound: Option<Vec<f64>>,
+    pub t_rate_max: Option<Vec<f64>>,
     /// Jump bounds of `T` at the premise time scale, likewise (default: the gain file's or
     /// the estimate's).
-    pub t_jump_bound: Option<Vec<f64>>,
+    pub t_jump: Option<Vec<f64>>,
 }
 
 fn section_of(gains: &str) -> &'static str {
@@ -329,7 +329,7 @@ pub fn constraints<const N: usize>(g: &PaperGains<N>, k: &ProofConstants) -> Vec
 /// The proof constants, their source, and the premise of gain file `f` under options
 /// `o` for experiment `x` on model `G`.
 fn premise_of<G: GeneratedModel<N>, const N: usize>(
-    x: &Experiment<N>,
+    experiment: &Experiment<N>,
     f: &GainFile<N>,
     k: &ProofConstants,
     o: &CheckOptions,
@@ -338,10 +338,10 @@ fn premise_of<G: GeneratedModel<N>, const N: usize>(
         v.as_ref().map(|v| per_coordinate(name, v, N)).transpose()
     };
     let (t_flag, r_flag) = (
-        flags("--t-bound", &o.t_bound)?,
-        flags("--t-rate-bound", &o.t_rate_bound)?,
+        flags("--t-max", &o.t_max)?,
+        flags("--t-rate-max", &o.t_rate_max)?,
     );
-    let j_flag = flags("--t-jump-bound", &o.t_jump_bound)?;
+    let j_flag = flags("--t-jump", &o.t_jump)?;
     let from_file = f.premise.clone();
     let need_estimate = (t_flag.is_none() || r_flag.is_none()) && from_file.is_none();
     let estimate = need_estimate.then(|| {
@@ -352,8 +352,12 @@ fn premise_of<G: GeneratedModel<N>, const N: usize>(
         let settle = (0..N)
             .map(|i| window + b.settling_of(bounds::Variant::Tightest)[i])
             .fold(0.0, f64::max);
-        let t_end = x.scenario.duration.min(2.0 * settle + 1.0).max(window);
-        premise::estimate(&G::specialized(), x, &f.gains, window, t_end)
+        let t_end = experiment
+            .scenario
+            .duration
+            .min(2.0 * settle + 1.0)
+            .max(window);
+        premise::estimate(&G::specialized(), experiment, &f.gains, window, t_end)
     });
     let base = from_file
         .clone()
@@ -389,7 +393,7 @@ fn premise_of<G: GeneratedModel<N>, const N: usize>(
 /// Runs every check for gain file `f` (read from `gains_file`) on experiment `x` of
 /// model `G`.
 pub fn check_experiment<G: GeneratedModel<N>, const N: usize>(
-    x: &Experiment<N>,
+    experiment: &Experiment<N>,
     gains_file: &str,
     f: &GainFile<N>,
     o: &CheckOptions,
@@ -401,8 +405,8 @@ pub fn check_experiment<G: GeneratedModel<N>, const N: usize>(
     };
     let g = &f.gains;
     let constraints = constraints(g, &constants);
-    let premise = premise_of::<G, N>(x, f, &constants, o)?;
-    let req = &x.requirement;
+    let premise = premise_of::<G, N>(experiment, f, &constants, o)?;
+    let req = &experiment.requirement;
     let (chain, bounds, regions) =
         bounds::accuracy_chain(g, &constants, &premise.bounds, &req.accuracy);
     let budget_met = req.budget.map(|b| {
@@ -422,14 +426,14 @@ pub fn check_experiment<G: GeneratedModel<N>, const N: usize>(
         if !c.settling_bound.is_finite() {
             failures.push(format!(
                 "coordinate {i} ({}): no finite settling bound ({}): the bounds overflow or do not exist for these gains",
-                x.coordinates[i],
+                experiment.coordinates[i],
                 Explicit(c.settling_bound)
             ));
         }
         if !c.meets_accuracy {
             failures.push(format!(
                 "coordinate {i} ({}): region |e| <= {:.3e} misses the accuracy target {:.3e}",
-                x.coordinates[i],
+                experiment.coordinates[i],
                 Explicit(c.sliding_region),
                 Explicit(c.accuracy)
             ));
@@ -438,7 +442,7 @@ pub fn check_experiment<G: GeneratedModel<N>, const N: usize>(
             if !met[i] {
                 failures.push(format!(
                     "coordinate {i} ({}): settling bound {:.4} s exceeds the budget {b} s",
-                    x.coordinates[i],
+                    experiment.coordinates[i],
                     Explicit(c.settling_bound)
                 ));
             }
@@ -450,7 +454,7 @@ pub fn check_experiment<G: GeneratedModel<N>, const N: usize>(
         model: G::NAME.into(),
         dof: N,
         gains_file: gains_file.into(),
-        scenario: x.file.clone(),
+        scenario: experiment.file.clone(),
         constants,
         constants_source,
         requirement: req.clone(),
@@ -520,9 +524,9 @@ impl CheckOptions {
         })?;
         Ok(Self {
             constants,
-            t_bound: premise.t_bound,
-            t_rate_bound: premise.t_rate_bound,
-            t_jump_bound: premise.t_jump_bound,
+            t_max: premise.t_max,
+            t_rate_max: premise.t_rate_max,
+            t_jump: premise.t_jump,
         })
     }
 }
@@ -532,11 +536,11 @@ impl CheckOptions {
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct PremiseBounds {
     /// `|T|` (Assumption 1).
-    pub t_bound: Option<Vec<f64>>,
+    pub t_max: Option<Vec<f64>>,
     /// The rate of `T` at the premise time scale (Assumption 2).
-    pub t_rate_bound: Option<Vec<f64>>,
+    pub t_rate_max: Option<Vec<f64>>,
     /// The jump of `T` within one time-scale cell.
-    pub t_jump_bound: Option<Vec<f64>>,
+    pub t_jump: Option<Vec<f64>>,
 }
 
 /// The gain file's `[requirement]` fills what the scenario leaves unset.
@@ -654,8 +658,8 @@ pub fn check_loaded<G: GeneratedModel<N>, const N: usize>(
 ) -> Result<CheckReport, CheckError> {
     let mut sc = sc.clone();
     merge_requirement(&mut sc, &f.value);
-    let x = Experiment::<N>::with_gains::<G>(&sc, label, &f.value.gains)?;
-    check_experiment::<G, N>(&x, &f.label, &f.value, o)
+    let experiment = Experiment::<N>::with_gains::<G>(&sc, label, &f.value.gains)?;
+    check_experiment::<G, N>(&experiment, &f.label, &f.value, o)
 }
 
 /// The values of flag `name` for `n` coordinates: one value is repeated, `n` are kept,

@@ -192,12 +192,12 @@ const SAMPLE_EVERY: usize = 10;
 /// followed up to `t_end`.
 pub fn estimate<M: Dynamics<N>, const N: usize>(
     model: &M,
-    x: &Experiment<N>,
+    experiment: &Experiment<N>,
     g: &PaperGains<N>,
     window_start: f64,
     t_end: f64,
 ) -> PremiseEstimate {
-    let req = &x.requirement;
+    let req = &experiment.requirement;
     let amp = req.disturbance_amplitude[1];
     let mut m = Maxima::<N>::new();
     let classes: Vec<(f64, Harmonic<N>)> = req
@@ -206,13 +206,13 @@ pub fn estimate<M: Dynamics<N>, const N: usize>(
         .flat_map(|&f| {
             req.disturbance_frequency
                 .iter()
-                .map(move |&k| (f, x.disturbance.scaled(amp).sped_up(k)))
+                .map(move |&k| (f, experiment.disturbance.scaled(amp).sped_up(k)))
         })
         .collect();
     // The reference, over one period of the slowest signal.
     let w_min = [
-        x.reference.omega,
-        x.disturbance.omega * req.disturbance_frequency[0],
+        experiment.reference.omega,
+        experiment.disturbance.omega * req.disturbance_frequency[0],
     ]
     .into_iter()
     .filter(|w| *w > 0.0)
@@ -226,7 +226,7 @@ pub fn estimate<M: Dynamics<N>, const N: usize>(
     for (f, d) in &classes {
         let motion = (0..=n_ref).map(|k| {
             let t = window_start + period * k as f64 / n_ref as f64;
-            let r = x.reference.reference(t);
+            let r = experiment.reference.reference(t);
             (t, r.q, r.qd, r.qdd)
         });
         m.add_motion(model, *f, d, motion);
@@ -243,14 +243,14 @@ pub fn estimate<M: Dynamics<N>, const N: usize>(
         law: &law,
     };
     let steps = ((t_end / IDEAL_STEP).ceil() as usize).max(1);
-    for (e0, ed0) in initial_points(req, &x.reference.reference(0.0).qd) {
+    for (e0, ed0) in initial_points(req, &experiment.reference.reference(0.0).qd) {
         // One trajectory, sampled every SAMPLE_EVERY steps from the window start.
         let mut traj = Vec::with_capacity(steps / SAMPLE_EVERY + 1);
         let (mut e, mut ed) = (e0, ed0);
         for k in 0..=steps {
             let t = k as f64 * IDEAL_STEP;
             if k % SAMPLE_EVERY == 0 && t >= window_start {
-                let r = x.reference.reference(t);
+                let r = experiment.reference.reference(t);
                 let q: [f64; N] = core::array::from_fn(|i| r.q[i] + e[i]);
                 let qd: [f64; N] = core::array::from_fn(|i| r.qd[i] + ed[i]);
                 let qdd: [f64; N] =

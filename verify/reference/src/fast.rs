@@ -166,10 +166,17 @@ impl FastFreeFloating {
         h: &mut DMatrix<f64>,
         c: &mut DMatrix<f64>,
     ) {
-        let tree = self.tree.clone();
-        let nb = tree.bodies.len();
-        let nj = self.nj;
-        let nf = 6 + nj;
+        self.base_twists();
+        self.kinematics(q);
+        self.full_inertia();
+        self.reduce_inertia(h);
+        self.velocities(qd);
+        self.full_coriolis();
+        self.reduce_coriolis(c);
+    }
+
+    /// The six unit twists of the base coordinates (linear, then angular).
+    fn base_twists(&mut self) {
         for b in 0..6 {
             let mut e = V::zeros();
             e[b % 3] = 1.0;
@@ -186,6 +193,13 @@ impl FastFreeFloating {
             };
             self.sub[b] = 0;
         }
+    }
+
+    /// Body poses and joint twists at `q`, the body inertias about the base origin and
+    /// their composites.
+    fn kinematics(&mut self, q: &[f64]) {
+        let tree = self.tree.clone();
+        let nb = tree.bodies.len();
         // Kinematics and body inertias about the base origin.
         for (k, bd) in tree.bodies.iter().enumerate() {
             if let Some(p) = bd.parent {
@@ -237,7 +251,11 @@ impl FastFreeFloating {
             let ck = self.comp[k];
             self.comp[p].add(&ck);
         }
-        // Full inertia over (base twist, joints).
+    }
+
+    /// The full inertia over (base twist, joints).
+    fn full_inertia(&mut self) {
+        let nf = 6 + self.nj;
         self.full_h.fill(0.0);
         for y in 0..nf {
             let f = self.comp[self.sub[y]].times(&self.twist[y]);
@@ -249,7 +267,11 @@ impl FastFreeFloating {
                 }
             }
         }
-        // Momentum map X = H_bb⁻¹ H_bm and H* = H_mm − H_bmᵀ X.
+    }
+
+    /// The momentum map X = H_bb⁻¹ H_bm and H* = H_mm − H_bmᵀ X into `h`.
+    fn reduce_inertia(&mut self, h: &mut DMatrix<f64>) {
+        let nj = self.nj;
         let hbb = self.full_h.fixed_view::<6, 6>(0, 0).into_owned();
         let chol = nalgebra::Cholesky::new(hbb).expect("base block positive definite");
         for jcol in 0..nj {
@@ -268,7 +290,13 @@ impl FastFreeFloating {
                 h[(a, b)] = v;
             }
         }
-        // Velocities ν = Z q̇.
+    }
+
+    /// Body velocities ν = Z q̇, the twists' derivatives, and the bodies' momenta and
+    /// their rates accumulated towards the root.
+    fn velocities(&mut self, qd: &[f64]) {
+        let tree = self.tree.clone();
+        let (nb, nj) = (tree.bodies.len(), self.nj);
         let mut v0 = Twist::default();
         for b in 0..6 {
             let mut nu = 0.0;
@@ -312,6 +340,11 @@ impl FastFreeFloating {
             self.hdot[p] += hd;
             self.jdot[p] += jd;
         }
+    }
+
+    /// The full Coriolis matrix from the body-level Christoffel factorisation.
+    fn full_coriolis(&mut self) {
+        let nf = 6 + self.nj;
         self.full_c.fill(0.0);
         for y in 0..nf {
             let (sy, by) = (self.twist[y], self.sub[y]);
@@ -340,7 +373,11 @@ impl FastFreeFloating {
                 }
             }
         }
-        // C* = Zᵀ C Z with Z = [−X; I].
+    }
+
+    /// C* = Zᵀ C Z with Z = [−X; I] into `c`.
+    fn reduce_coriolis(&self, c: &mut DMatrix<f64>) {
+        let nj = self.nj;
         for a in 0..nj {
             for b in 0..nj {
                 let mut v = self.full_c[(6 + a, 6 + b)];

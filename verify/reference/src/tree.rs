@@ -115,11 +115,15 @@ fn joint_type_name(t: &JointType) -> &'static str {
     }
 }
 
-/// Builds the tree from a parsed URDF.
-pub(crate) fn build_tree(robot: &urdf_rs::Robot, src: &str) -> Result<Tree, ReferenceError> {
-    if robot.links.is_empty() {
-        return Err(ReferenceError::NoLinks { src: src.into() });
-    }
+/// The links by name, the joints leaving each link (file order) and the root link.
+struct Links<'a> {
+    index: HashMap<&'a str, usize>,
+    children: Vec<Vec<usize>>,
+    root: usize,
+}
+
+/// The connectivity of `robot`: unique names, known links, one parent per link, one root.
+fn links<'a>(robot: &'a urdf_rs::Robot, src: &str) -> Result<Links<'a>, ReferenceError> {
     let mut link_index: HashMap<&str, usize> = HashMap::new();
     for (i, l) in robot.links.iter().enumerate() {
         if link_index.insert(l.name.as_str(), i).is_some() {
@@ -174,7 +178,62 @@ pub(crate) fn build_tree(robot: &urdf_rs::Robot, src: &str) -> Result<Tree, Refe
             roots: roots.iter().map(|&i| robot.links[i].name.clone()).collect(),
         });
     }
-    let root = roots[0];
+    Ok(Links {
+        index: link_index,
+        children,
+        root: roots[0],
+    })
+}
+
+/// The motion, origin and unit axis of `joint` on `body`; the axis for a movable joint,
+/// `None` for a fixed one.
+fn attach_joint(
+    body: &mut Body,
+    joint: &urdf_rs::Joint,
+    src: &str,
+) -> Result<Option<Vector3<f64>>, ReferenceError> {
+    let el = format!("<joint name=\"{}\">", joint.name);
+    body.motion = match joint.joint_type {
+        JointType::Revolute | JointType::Continuous => Motion::Revolute,
+        JointType::Prismatic => Motion::Prismatic,
+        JointType::Fixed => Motion::Fixed,
+        ref other => {
+            return Err(ReferenceError::UnsupportedJoint {
+                src: src.into(),
+                joint: joint.name.clone(),
+                kind: joint_type_name(other).to_owned(),
+            })
+        }
+    };
+    let xyz = finite3(src, &el, "origin xyz", &joint.origin.xyz.0)?;
+    let rpy = finite3(src, &el, "origin rpy", &joint.origin.rpy.0)?;
+    body.origin_pos = xyz;
+    body.origin_rot = rpy_matrix(rpy[0], rpy[1], rpy[2]);
+    if body.motion == Motion::Fixed {
+        return Ok(None);
+    }
+    let axis = finite3(src, &el, "axis xyz", &joint.axis.xyz.0)?;
+    let norm = axis.norm();
+    if norm == 0.0 {
+        return Err(ReferenceError::ZeroAxis {
+            src: src.into(),
+            joint: joint.name.clone(),
+            axis: joint.axis.xyz.0,
+        });
+    }
+    Ok(Some(axis / norm))
+}
+
+/// Builds the tree from a parsed URDF.
+pub(crate) fn build_tree(robot: &urdf_rs::Robot, src: &str) -> Result<Tree, ReferenceError> {
+    if robot.links.is_empty() {
+        return Err(ReferenceError::NoLinks { src: src.into() });
+    }
+    let Links {
+        index: link_index,
+        children,
+        root,
+    } = links(robot, src)?;
 
     // Depth-first pre-order; children in the order their joints appear in the file.
     let mut bodies: Vec<Body> = Vec::with_capacity(robot.links.len());
@@ -191,38 +250,11 @@ pub(crate) fn build_tree(robot: &urdf_rs::Robot, src: &str) -> Result<Tree, Refe
         body.parent = parent;
         body.joint_name = ji.map(|ji| robot.joints[ji].name.clone());
         if let (Some(ji), Some(pb)) = (ji, parent) {
-            let joint = &robot.joints[ji];
-            let el = format!("<joint name=\"{}\">", joint.name);
-            body.motion = match joint.joint_type {
-                JointType::Revolute | JointType::Continuous => Motion::Revolute,
-                JointType::Prismatic => Motion::Prismatic,
-                JointType::Fixed => Motion::Fixed,
-                ref other => {
-                    return Err(ReferenceError::UnsupportedJoint {
-                        src: src.into(),
-                        joint: joint.name.clone(),
-                        kind: joint_type_name(other).to_owned(),
-                    })
-                }
-            };
-            let xyz = finite3(src, &el, "origin xyz", &joint.origin.xyz.0)?;
-            let rpy = finite3(src, &el, "origin rpy", &joint.origin.rpy.0)?;
-            body.origin_pos = xyz;
-            body.origin_rot = rpy_matrix(rpy[0], rpy[1], rpy[2]);
             body.path_coords = bodies[pb].path_coords.clone();
-            if body.motion != Motion::Fixed {
-                let axis = finite3(src, &el, "axis xyz", &joint.axis.xyz.0)?;
-                let norm = axis.norm();
-                if norm == 0.0 {
-                    return Err(ReferenceError::ZeroAxis {
-                        src: src.into(),
-                        joint: joint.name.clone(),
-                        axis: joint.axis.xyz.0,
-                    });
-                }
-                body.axis = axis / norm;
+            if let Some(axis) = attach_joint(&mut body, &robot.joints[ji], src)? {
+                body.axis = axis;
                 let coord = joint_names.len();
-                joint_names.push(joint.name.clone());
+                joint_names.push(robot.joints[ji].name.clone());
                 coord_body.push(body_index);
                 body.coord = Some(coord);
                 body.path_coords.push(coord);

@@ -394,25 +394,35 @@ pub struct GainFile<const N: usize> {
 /// The loop and initial set of experiment `x` as a `[requirement]` record (the
 /// requirement's own budget, accuracy and torque limit left unset): what a synthesised
 /// gain file records so that a certificate re-runs the same loop.
-pub fn flown_loop_record<const N: usize>(x: &crate::scenario::Experiment<N>) -> RequirementRecord {
+pub fn flown_loop_record<const N: usize>(
+    experiment: &crate::scenario::Experiment<N>,
+) -> RequirementRecord {
     use crate::scenario::AccelKind;
     use crate::sim::ControlMode;
-    let sc = &x.scenario;
+    let sc = &experiment.scenario;
     let nonzero = |v: &Vec<f64>| (!v.is_empty() && v.iter().any(|x| *x != 0.0)).then(|| v.clone());
     let box_set = sc.initial_set.limits == Some(false);
     RequirementRecord {
-        torque_rate_limit: x.requirement.torque_rate_limit.clone(),
-        control_rate: match x.config.mode {
+        torque_rate_limit: experiment.requirement.torque_rate_limit.clone(),
+        control_rate: match experiment.config.mode {
             ControlMode::Sampled { rate_hz } => Some(rate_hz),
             ControlMode::Continuous => None,
         },
         acceleration_cutoff_hz: (sc.controller.acceleration == AccelKind::Estimated)
             .then_some(sc.controller.acceleration_cutoff_hz),
-        quantization: nonzero(&x.config.sensors.quantization),
-        noise_q: nonzero(&x.config.sensors.noise_q),
-        noise_qd: nonzero(&x.config.sensors.noise_qd),
-        initial_error: box_set.then(|| x.requirement.initial_error.iter().map(|r| r[1]).collect()),
-        initial_rate: (!sc.initial_set.is_empty()).then(|| x.requirement.initial_velocity.clone()),
+        quantization: nonzero(&experiment.config.sensors.quantization),
+        noise_q: nonzero(&experiment.config.sensors.noise_q),
+        noise_qd: nonzero(&experiment.config.sensors.noise_qd),
+        initial_error: box_set.then(|| {
+            experiment
+                .requirement
+                .initial_error
+                .iter()
+                .map(|r| r[1])
+                .collect()
+        }),
+        initial_rate: (!sc.initial_set.is_empty())
+            .then(|| experiment.requirement.initial_velocity.clone()),
         ..RequirementRecord::default()
     }
 }

@@ -299,7 +299,7 @@ fn problem<const N: usize>(
     ex: [(f64, f64); 3],
     k: &ProofConstants,
     premise: &DisturbanceBounds,
-    x: &Experiment<N>,
+    experiment: &Experiment<N>,
     o: &SynthOptions,
 ) -> Problem {
     let mut one = gains_file::resize::<N, 1>(t);
@@ -310,14 +310,14 @@ fn problem<const N: usize>(
     Problem {
         template: one,
         constants: *k,
-        accuracy: x.requirement.accuracy[i],
+        accuracy: experiment.requirement.accuracy[i],
         premise: DisturbanceBounds {
             t_max: vec![premise.t_max[i]],
             t_rate_max: vec![premise.t_rate_max[i]],
             t_jump: vec![premise.jump(i)],
             time_scale: premise.time_scale,
         },
-        budget: x.requirement.budget.unwrap_or(f64::INFINITY),
+        budget: experiment.requirement.budget.unwrap_or(f64::INFINITY),
         carrier: Carrier::Linear,
         weights: o.weights,
         gain_box: o.gain_box,
@@ -346,7 +346,7 @@ fn solve_coordinate<const N: usize>(
     i: usize,
     k: &ProofConstants,
     premise: &DisturbanceBounds,
-    x: &Experiment<N>,
+    experiment: &Experiment<N>,
     o: &SynthOptions,
 ) -> Option<CoordinateResult> {
     let o_ex = &EXPONENT_GRID;
@@ -355,7 +355,7 @@ fn solve_coordinate<const N: usize>(
         (t.reaching.v1[i], t.reaching.v2[i]),
         (t.surface.b1[i], t.surface.g1[i]),
     ];
-    let run = |ex: [(f64, f64); 3]| solve_carriers(&problem(t, i, ex, k, premise, x, o));
+    let run = |ex: [(f64, f64); 3]| solve_carriers(&problem(t, i, ex, k, premise, experiment, o));
     let mut best = run(ex);
     if o.search_exponents {
         for phase in 0..3 {
@@ -377,7 +377,7 @@ fn solve_coordinate<const N: usize>(
     }
     best.map(|(solved, carrier)| CoordinateResult {
         index: i,
-        name: x.coordinates[i].clone(),
+        name: experiment.coordinates[i].clone(),
         solved,
         carrier,
         exponents: ex,
@@ -389,12 +389,12 @@ fn solve_all<const N: usize>(
     t: &PaperGains<N>,
     k: &ProofConstants,
     premise: &DisturbanceBounds,
-    x: &Experiment<N>,
+    experiment: &Experiment<N>,
     o: &SynthOptions,
 ) -> Option<Vec<CoordinateResult>> {
     (0..N)
         .into_par_iter()
-        .map(|i| solve_coordinate(t, i, k, premise, x, o))
+        .map(|i| solve_coordinate(t, i, k, premise, experiment, o))
         .collect::<Option<Vec<_>>>()
 }
 
@@ -403,7 +403,7 @@ fn resolve_all<const N: usize>(
     t: &PaperGains<N>,
     k: &ProofConstants,
     premise: &DisturbanceBounds,
-    x: &Experiment<N>,
+    experiment: &Experiment<N>,
     o: &SynthOptions,
     fixed: &[CoordinateResult],
 ) -> Option<Vec<CoordinateResult>> {
@@ -411,7 +411,7 @@ fn resolve_all<const N: usize>(
         .par_iter()
         .map(|c| {
             let (solved, carrier) =
-                solve_carriers(&problem(t, c.index, c.exponents, k, premise, x, o))?;
+                solve_carriers(&problem(t, c.index, c.exponents, k, premise, experiment, o))?;
             Some(CoordinateResult {
                 solved,
                 carrier,
@@ -429,11 +429,11 @@ fn effort(r: &[CoordinateResult]) -> f64 {
 fn solve_with_constants<const N: usize>(
     t: &PaperGains<N>,
     premise: &DisturbanceBounds,
-    x: &Experiment<N>,
+    experiment: &Experiment<N>,
     o: &SynthOptions,
 ) -> Option<(ProofConstants, Vec<CoordinateResult>)> {
     let mut k = o.constants;
-    let mut best = solve_all(t, &k, premise, x, o).map(|r| (k, r));
+    let mut best = solve_all(t, &k, premise, experiment, o).map(|r| (k, r));
     if !o.search_constants {
         return best;
     }
@@ -449,7 +449,7 @@ fn solve_with_constants<const N: usize>(
             if trial == k {
                 continue;
             }
-            if let Some(r) = resolve_all(t, &trial, premise, x, o, &fixed) {
+            if let Some(r) = resolve_all(t, &trial, premise, experiment, o, &fixed) {
                 if best.as_ref().is_none_or(|b| effort(&r) < effort(&b.1)) {
                     best = Some((trial, r));
                     k = trial;
@@ -516,7 +516,7 @@ impl Candidates {
 
 /// The a-priori premise of gains `g` under constants `k`, at every premise time scale.
 fn estimate<G: GeneratedModel<N>, const N: usize>(
-    x: &Experiment<N>,
+    experiment: &Experiment<N>,
     g: &PaperGains<N>,
     k: &ProofConstants,
 ) -> Vec<DisturbanceBounds> {
@@ -528,12 +528,12 @@ fn estimate<G: GeneratedModel<N>, const N: usize>(
         .settling_of(bounds::Variant::Tightest)
         .into_iter()
         .fold(0.0, f64::max);
-    let t_end = x
+    let t_end = experiment
         .scenario
         .duration
         .min(2.0 * (window + settle) + 1.0)
         .max(window);
-    premise::estimate(&G::specialized(), x, g, window, t_end).by_scale
+    premise::estimate(&G::specialized(), experiment, g, window, t_end).by_scale
 }
 
 /// The premise time scale of the next round, chosen once: when a certificate finds the
@@ -544,38 +544,39 @@ fn choose_scale<const N: usize>(
     t: &PaperGains<N>,
     k: &ProofConstants,
     candidates: &Candidates,
-    x: &Experiment<N>,
+    experiment: &Experiment<N>,
     o: &SynthOptions,
     last: &[CoordinateResult],
 ) -> Option<DisturbanceBounds> {
     candidates
         .0
         .iter()
-        .filter_map(|c| resolve_all(t, k, c, x, o, last).map(|r| (effort(&r), c)))
+        .filter_map(|c| resolve_all(t, k, c, experiment, o, last).map(|r| (effort(&r), c)))
         .min_by(|a, b| a.0.total_cmp(&b.0))
         .map(|(_, c)| c.clone())
 }
 
-/// Synthesises gains for experiment `x` on model `G` from template `template` (module
+/// Synthesises gains for `experiment` on model `G` from template `template` (module
 /// docs). `work` is where the candidate gain file is written for its certificate.
 pub fn synthesize<G: GeneratedModel<N>, const N: usize>(
-    x: &Experiment<N>,
+    experiment: &Experiment<N>,
     template: &PaperGains<N>,
     o: &SynthOptions,
     work: &Path,
     observer: &dyn certify::SweepObserver,
 ) -> Result<Synthesis<N>, SynthError> {
     let started = std::time::Instant::now();
-    let Some(budget) = x.requirement.budget else {
+    let Some(budget) = experiment.requirement.budget else {
         return Err(SynthError::Option(
             "a settling budget is required (--budget or requirement.budget)".into(),
         ));
     };
     validate(o)?;
-    below_minimum_time(x, budget)?;
+    below_minimum_time(experiment, budget)?;
+    below_accuracy_floor(experiment)?;
     let mut t = *template;
-    let notes = prepare_template(&mut t, &x.requirement.accuracy);
-    let mut candidates = Candidates(estimate::<G, N>(x, &t, &o.constants));
+    let notes = prepare_template(&mut t, &experiment.requirement.accuracy);
+    let mut candidates = Candidates(estimate::<G, N>(experiment, &t, &o.constants));
     let mut premise = candidates.0[0].clone();
     let mut source = "estimated for the template".to_string();
     let mut rounds = Vec::new();
@@ -585,7 +586,7 @@ pub fn synthesize<G: GeneratedModel<N>, const N: usize>(
     let mut lost_loop = None;
     let mut near_miss: Option<(f64, f64)> = None;
     for _ in 0..o.rounds.max(1) {
-        let Some((k, r)) = solve_with_constants(&t, &premise, x, o) else {
+        let Some((k, r)) = solve_with_constants(&t, &premise, experiment, o) else {
             rounds.push(Round::new(&premise, &source, o.constants, None));
             break;
         };
@@ -595,7 +596,7 @@ pub fn synthesize<G: GeneratedModel<N>, const N: usize>(
         // ESTIMATE_TOLERANCE, synthesise again (at most ESTIMATE_ROUNDS times); smaller
         // changes are left to the certificate, which measures the premise itself.
         if a_priori < ESTIMATE_ROUNDS {
-            candidates.raise(&estimate::<G, N>(x, &g, &k));
+            candidates.raise(&estimate::<G, N>(experiment, &g, &k));
             let est = candidates.at(premise.time_scale);
             if premise_grew(&est, &premise) {
                 premise = est;
@@ -606,13 +607,13 @@ pub fn synthesize<G: GeneratedModel<N>, const N: usize>(
                 continue;
             }
         }
-        let file = candidate_file(x, g, k, &premise, budget);
+        let file = candidate_file(experiment, g, k, &premise, budget);
         if o.samples == 0 {
             rounds.push(round);
             return Ok(done(Some(file), r, rounds, None, None, notes, started));
         }
-        let text = gains_file::file_to_toml(&file, &header(x, &r, o, &premise, &source));
-        let cert = certify_candidate::<G, N>(x, o, work, text, observer)?;
+        let text = gains_file::file_to_toml(&file, &header(experiment, &r, o, &premise, &source));
+        let cert = certify_candidate::<G, N>(experiment, o, work, text, observer)?;
         if cert.ok {
             rounds.push(round);
             let s = done(Some(file), r, rounds, Some(cert), None, notes, started);
@@ -630,38 +631,66 @@ pub fn synthesize<G: GeneratedModel<N>, const N: usize>(
         near_miss = factor
             .filter(|f| *f <= NEAR_MISS_FACTOR)
             .map(|f| (f, this_effort));
-        candidates.raise(&measured_premise(&cert));
-        premise = candidates.at(premise.time_scale);
-        source = format!("raised to the certificate's measured maxima x {MEASURED_MARGIN}");
         let first_failure = factor.is_some() && premise.time_scale == bounds::PREMISE_TIME_SCALE;
-        if let Some(c) = first_failure
-            .then(|| choose_scale(&t, &k, &candidates, x, o, &r))
-            .flatten()
-            .filter(|c| c.time_scale != premise.time_scale)
-        {
-            source += &format!(
-                "; time scale {} s (of least effort) once the premise failed at {} s",
-                c.time_scale, premise.time_scale
-            );
-            premise = c;
-        }
+        candidates.raise(&measured_premise(&cert));
+        (premise, source) = raised_premise(&candidates, &premise, first_failure, || {
+            choose_scale(&t, &k, &candidates, experiment, o, &r)
+        });
         // The plant saturates at the limit, so a commanded peak above it is not a failure
         // (the certificate's `after_saturation` proof); it is reported if synthesis fails.
-        peaks = over_torque_limit(x, &cert).then(|| cert.measured.max_abs_torque.clone());
+        peaks = over_torque_limit(experiment, &cert).then(|| cert.measured.max_abs_torque.clone());
         last = Some((k, r));
     }
-    // The closest budget only where the program itself failed (not the certificate).
-    let infeasible = rounds.last().is_some_and(|r| r.effort.is_none());
-    let closest = if infeasible {
-        closest_budget(&t, &premise, x, o, budget)
-    } else {
-        None
-    };
     let r = last.map(|l| l.1).unwrap_or_default();
+    let closest = closest_if_infeasible(&rounds, &t, &premise, experiment, o, budget);
     let mut s = done(None, r, rounds, None, closest, notes, started);
     s.closest_torque_limit = peaks.filter(|_| lost_loop.is_none());
     s.lost_loop = lost_loop;
     Ok(s)
+}
+
+/// The closest budget, only where the last round's program itself failed (not its
+/// certificate).
+fn closest_if_infeasible<const N: usize>(
+    rounds: &[Round],
+    t: &PaperGains<N>,
+    premise: &DisturbanceBounds,
+    experiment: &Experiment<N>,
+    o: &SynthOptions,
+    budget: f64,
+) -> Option<f64> {
+    let infeasible = rounds.last().is_some_and(|r| r.effort.is_none());
+    infeasible
+        .then(|| closest_budget(t, premise, experiment, o, budget))
+        .flatten()
+}
+
+/// The premise of the next round after a failed certificate: the candidates (raised to
+/// the certificate's measurements) at the current time scale, or, on the first premise
+/// failure at the default scale, the candidate of least effort (`choose`), with the
+/// sentence that says where it came from.
+fn raised_premise(
+    candidates: &Candidates,
+    premise: &DisturbanceBounds,
+    first_failure: bool,
+    choose: impl FnOnce() -> Option<DisturbanceBounds>,
+) -> (DisturbanceBounds, String) {
+    let raised = candidates.at(premise.time_scale);
+    let mut source = format!("raised to the certificate's measured maxima x {MEASURED_MARGIN}");
+    match first_failure
+        .then(choose)
+        .flatten()
+        .filter(|c| c.time_scale != premise.time_scale)
+    {
+        Some(c) => {
+            source += &format!(
+                "; time scale {} s (of least effort) once the premise failed at {} s",
+                c.time_scale, premise.time_scale
+            );
+            (c, source)
+        }
+        None => (raised, source),
+    }
 }
 
 /// Whether the a-priori premise `est` of new gains exceeds `premise` (rate or jump of
@@ -677,7 +706,7 @@ fn premise_grew(est: &DisturbanceBounds, premise: &DisturbanceBounds) -> bool {
 
 /// The gain file of a candidate: gains `g`, constants `k`, its premise and requirement.
 fn candidate_file<const N: usize>(
-    x: &Experiment<N>,
+    experiment: &Experiment<N>,
     g: PaperGains<N>,
     k: ProofConstants,
     premise: &DisturbanceBounds,
@@ -689,16 +718,16 @@ fn candidate_file<const N: usize>(
         premise: Some(premise.clone()),
         requirement: Some(RequirementRecord {
             budget: Some(budget),
-            accuracy: Some(x.requirement.accuracy.clone()),
-            torque_limit: x.requirement.torque_limit.clone(),
-            ..fxt_sim::gains_file::flown_loop_record(x)
+            accuracy: Some(experiment.requirement.accuracy.clone()),
+            torque_limit: experiment.requirement.torque_limit.clone(),
+            ..fxt_sim::gains_file::flown_loop_record(experiment)
         }),
     }
 }
 
 /// Writes candidate gain file `text` to `work` and certifies it with `o.samples` runs.
 fn certify_candidate<G: GeneratedModel<N>, const N: usize>(
-    x: &Experiment<N>,
+    experiment: &Experiment<N>,
     o: &SynthOptions,
     work: &Path,
     text: String,
@@ -720,8 +749,8 @@ fn certify_candidate<G: GeneratedModel<N>, const N: usize>(
         ..SweepOptions::default()
     };
     Ok(certify::certify_model::<G, N>(
-        &x.scenario,
-        &x.file,
+        &experiment.scenario,
+        &experiment.file,
         &loaded,
         &sweep,
         &CheckOptions::default(),
@@ -747,8 +776,41 @@ fn measured_premise(cert: &Certificate) -> Vec<DisturbanceBounds> {
 
 /// Refuses a budget below the least time the actuators allow
 /// (`Requirement::minimum_time`): no gains can meet it.
-fn below_minimum_time<const N: usize>(x: &Experiment<N>, budget: f64) -> Result<(), SynthError> {
-    let Some(mt) = &x.requirement.minimum_time else {
+/// The accuracy the measurements allow on coordinate `i`, a lower estimate: half the
+/// encoder step `Δᵢ` (two positions in one encoder cell give the controller the same
+/// measurement, so no controller that sees them can hold `|eᵢ|` below `Δᵢ/2` for every
+/// reference), and at least the standard deviation `σᵢ` of the position noise (the
+/// controller has no filter: it tracks the noisy measurement, whose error is `σᵢ`).
+pub fn accuracy_floor(sensors: &fxt_sim::sim::Sensors, i: usize) -> f64 {
+    let step = sensors.quantization.get(i).copied().unwrap_or(0.0);
+    let noise = sensors.noise_q.get(i).copied().unwrap_or(0.0);
+    (step / 2.0).max(noise)
+}
+
+/// Refuses an accuracy below [`accuracy_floor`] on some coordinate, with its numbers.
+fn below_accuracy_floor<const N: usize>(experiment: &Experiment<N>) -> Result<(), SynthError> {
+    let sensors = &experiment.config.sensors;
+    let accuracy = &experiment.requirement.accuracy;
+    match (0..N).find(|&i| accuracy[i] < accuracy_floor(sensors, i)) {
+        Some(i) => Err(SynthError::Option(format!(
+            "--accuracy {}: below what the measurements allow on coordinate {i} ({}): {:.4e} \
+             (half the encoder step {:?} or the position noise {:?}, the larger; a lower \
+             estimate: docs/bounds.md)",
+            accuracy[i],
+            experiment.coordinates[i],
+            accuracy_floor(sensors, i),
+            sensors.quantization.get(i).copied().unwrap_or(0.0),
+            sensors.noise_q.get(i).copied().unwrap_or(0.0),
+        ))),
+        None => Ok(()),
+    }
+}
+
+fn below_minimum_time<const N: usize>(
+    experiment: &Experiment<N>,
+    budget: f64,
+) -> Result<(), SynthError> {
+    let Some(mt) = &experiment.requirement.minimum_time else {
         return Ok(());
     };
     match mt.iter().enumerate().find(|(_, t)| **t > budget) {
@@ -756,21 +818,27 @@ fn below_minimum_time<const N: usize>(x: &Experiment<N>, budget: f64) -> Result<
             "--budget {budget}: below the least time the actuators allow on coordinate {i} ({}): \
              {t:.4} s to move through the initial set ({:?}) with the torque limit {:?} \
              (requirement.minimum_time, a lower estimate: docs/bounds.md)",
-            x.coordinates[i], x.requirement.initial_error[i], x.requirement.torque_limit
+            experiment.coordinates[i],
+            experiment.requirement.initial_error[i],
+            experiment.requirement.torque_limit
         ))),
         None => Ok(()),
     }
 }
 
 /// Whether a certificate's peak |τ| exceeds the requirement's torque limit somewhere.
-fn over_torque_limit<const N: usize>(x: &Experiment<N>, cert: &Certificate) -> bool {
-    x.requirement.torque_limit.as_ref().is_some_and(|lim| {
-        cert.measured
-            .max_abs_torque
-            .iter()
-            .zip(lim)
-            .any(|(m, l)| m > l)
-    })
+fn over_torque_limit<const N: usize>(experiment: &Experiment<N>, cert: &Certificate) -> bool {
+    experiment
+        .requirement
+        .torque_limit
+        .as_ref()
+        .is_some_and(|lim| {
+            cert.measured
+                .max_abs_torque
+                .iter()
+                .zip(lim)
+                .any(|(m, l)| m > l)
+        })
 }
 
 fn done<const N: usize>(
@@ -800,7 +868,7 @@ fn done<const N: usize>(
 fn closest_budget<const N: usize>(
     t: &PaperGains<N>,
     premise: &DisturbanceBounds,
-    x: &Experiment<N>,
+    experiment: &Experiment<N>,
     o: &SynthOptions,
     budget: f64,
 ) -> Option<f64> {
@@ -810,7 +878,7 @@ fn closest_budget<const N: usize>(
         ..o.clone()
     };
     let feasible = |b: f64| {
-        let mut y = x.clone();
+        let mut y = experiment.clone();
         y.requirement.budget = Some(b);
         solve_all(t, &fast.constants, premise, &y, &fast).is_some()
     };
@@ -960,7 +1028,7 @@ pub fn synthesize_and_write<G: GeneratedModel<N>, const N: usize>(
     out: Option<&Path>,
     observer: &dyn certify::SweepObserver,
 ) -> Result<serde_json::Value, SynthError> {
-    let x = Experiment::<N>::new::<G>(sc, label).map_err(CheckError::from)?;
+    let experiment = Experiment::<N>::new::<G>(sc, label).map_err(CheckError::from)?;
     // Candidates are written next to `out` (or into the temporary folder) and certified
     // there; a passing one is renamed to `out`, so the certificate names the file it
     // certified and its SHA-256 matches.
@@ -969,7 +1037,7 @@ pub fn synthesize_and_write<G: GeneratedModel<N>, const N: usize>(
         .unwrap_or_else(|| {
             std::env::temp_dir().join(format!("fxt-synth-{}.toml", std::process::id()))
         });
-    let mut s = synthesize::<G, N>(&x, t, o, &work, observer)?;
+    let mut s = synthesize::<G, N>(&experiment, t, o, &work, observer)?;
     let mut written = Vec::new();
     match (&s.file, out) {
         (Some(f), Some(out)) => {
@@ -989,7 +1057,10 @@ pub fn synthesize_and_write<G: GeneratedModel<N>, const N: usize>(
                 });
                 std::fs::write(
                     out,
-                    gains_file::file_to_toml(f, &header(&x, &s.coordinates, o, &premise, last)),
+                    gains_file::file_to_toml(
+                        f,
+                        &header(&experiment, &s.coordinates, o, &premise, last),
+                    ),
                 )
                 .map_err(io)?;
             }
@@ -1008,7 +1079,7 @@ pub fn synthesize_and_write<G: GeneratedModel<N>, const N: usize>(
     Ok(serde_json::json!({
         "ok": s.file.is_some(),
         "model": G::NAME,
-        "requirement": x.requirement,
+        "requirement": experiment.requirement,
         "options": o,
         "synthesis": s,
         "gains": s.file.as_ref().map(|f| decision_table(&f.gains)),
@@ -1044,7 +1115,7 @@ fn decision_table<const N: usize>(g: &PaperGains<N>) -> serde_json::Value {
 }
 
 fn header<const N: usize>(
-    x: &Experiment<N>,
+    experiment: &Experiment<N>,
     coordinates: &[CoordinateResult],
     o: &SynthOptions,
     premise: &DisturbanceBounds,
@@ -1055,7 +1126,10 @@ fn header<const N: usize>(
         format!("Synthesized by: {}", cmd.join(" ")),
         format!(
             "Requirement: budget {:?} s, accuracy {:?}, torque limit {:?}; scenario {}",
-            x.requirement.budget, x.requirement.accuracy, x.requirement.torque_limit, x.file
+            experiment.requirement.budget,
+            experiment.requirement.accuracy,
+            experiment.requirement.torque_limit,
+            experiment.file
         ),
         format!("Effort weights {:?} on {:?}", o.weights, GAINS.map(|g| g.1)),
     ];

@@ -297,7 +297,7 @@ impl<const N: usize> Experiment<N> {
             .unwrap_or(self.scenario.uncertainty.nominal_factor);
         let ge = |e: GainError| RunError::from(gain_err(&self.file, e));
         let env = Env {
-            x: self,
+            experiment: self,
             p,
             o,
             specialized: self.plant_params.is_none() && self.nominal_params.is_none(),
@@ -388,7 +388,7 @@ pub fn run_model<G: GeneratedModel<N>, const N: usize>(
 }
 
 struct Env<'a, const N: usize> {
-    x: &'a Experiment<N>,
+    experiment: &'a Experiment<N>,
     p: &'a Perturbation<N>,
     o: &'a RunOptions,
     specialized: bool,
@@ -400,11 +400,11 @@ impl<const N: usize> Env<'_, N> {
         P: Dynamics<N>,
         NM: Dynamics<N> + Clone,
     {
-        let x = self.x;
-        let file = x.file.as_str();
-        let g = &x.gains;
+        let experiment = self.experiment;
+        let file = experiment.file.as_str();
+        let g = &experiment.gains;
         let ge = |e: GainError| RunError::from(gain_err(file, e));
-        let c = &x.scenario.controller;
+        let c = &experiment.scenario.controller;
         let (fasmdob, fixed) = fasmdob_observers(c, g.paper.observer, g.fixed_chi).map_err(ge)?;
         let ftdob = Ftdob::new(g.ftdob).map_err(ge)?;
         let nom = || nominal.clone();
@@ -475,12 +475,12 @@ impl<const N: usize> Env<'_, N> {
         NM: Dynamics<N>,
         C: Controller<N>,
     {
-        let x = self.x;
-        let dist = x
+        let experiment = self.experiment;
+        let dist = experiment
             .disturbance
             .scaled(self.p.disturbance_scale)
             .sped_up(self.p.disturbance_speed);
-        let reference = |t: f64| x.reference.reference(t);
+        let reference = |t: f64| experiment.reference.reference(t);
         let disturbance = |t: f64| dist.value(t);
         let cl = ClosedLoop {
             plant,
@@ -489,21 +489,21 @@ impl<const N: usize> Env<'_, N> {
             reference: &reference,
             disturbance: &disturbance,
         };
-        let mut cfg = x.config.clone();
+        let mut cfg = experiment.config.clone();
         if self.o.record {
-            cfg.record_interval = Some(x.scenario.simulation.record_interval);
+            cfg.record_interval = Some(experiment.scenario.simulation.record_interval);
         }
         cfg.probe = self.o.probe.clone();
         if let Some(seed) = self.p.sensor_seed {
             cfg.sensors.seed = seed;
         }
-        let init = self.p.initial.unwrap_or(x.initial);
-        let name = x.scenario.name().to_string();
+        let init = self.p.initial.unwrap_or(experiment.initial);
+        let name = experiment.scenario.name().to_string();
         let out = sim::simulate(&cl, &init, &cfg).map_err(|source| RunError::Sim {
             name: name.clone(),
             source: Box::new(source),
         })?;
-        let coords: Vec<&str> = x.coordinates.iter().map(|s| s.as_str()).collect();
+        let coords: Vec<&str> = experiment.coordinates.iter().map(|s| s.as_str()).collect();
         let series =
             (!out.records.is_empty()).then(|| TimeSeries::from_records(&out.records, &coords));
         let bad = out
@@ -514,7 +514,7 @@ impl<const N: usize> Env<'_, N> {
         if let Some((what, value)) = bad {
             return Err(RunError::NonFinite(Box::new(NonFiniteOutput {
                 name,
-                model: x.scenario.model.clone(),
+                model: experiment.scenario.model.clone(),
                 what,
                 value,
                 t: out.metrics.t_end,
@@ -525,7 +525,7 @@ impl<const N: usize> Env<'_, N> {
         Ok(ScenarioRun {
             name,
             controller: ctrl.name().to_string(),
-            coordinates: x.coordinates.clone(),
+            coordinates: experiment.coordinates.clone(),
             metrics: out.metrics,
             stats: out.stats,
             series,

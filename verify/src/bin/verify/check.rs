@@ -144,23 +144,23 @@ pub struct BoundArgs {
     /// Bound on |T| (Assumption 1): one value or one per coordinate (default: the gain
     /// file's [premise], else estimated).
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
-    pub t_bound: Option<Vec<f64>>,
+    pub t_max: Option<Vec<f64>>,
     /// Bound on the rate of T at the premise time scale (the gain file's
     /// [premise] time_scale, default 0.01 s) on t >= T_v + T_m (Assumption 2), likewise.
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
-    pub t_rate_bound: Option<Vec<f64>>,
+    pub t_rate_max: Option<Vec<f64>>,
     /// Bound on the jump of T within one cell of that time scale, likewise.
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
-    pub t_jump_bound: Option<Vec<f64>>,
+    pub t_jump: Option<Vec<f64>>,
 }
 
 impl BoundArgs {
     /// The [`CheckOptions`] these flags describe.
     pub fn options(&self) -> Result<CheckOptions, check::CheckError> {
         let premise = PremiseBounds {
-            t_bound: self.t_bound.clone(),
-            t_rate_bound: self.t_rate_bound.clone(),
-            t_jump_bound: self.t_jump_bound.clone(),
+            t_max: self.t_max.clone(),
+            t_rate_max: self.t_rate_max.clone(),
+            t_jump: self.t_jump.clone(),
         };
         CheckOptions::new(self.gamma0, self.rho_v, self.eta_s, premise)
     }

@@ -194,6 +194,27 @@ impl ModelVisitor for TimeModel {
     }
 }
 
+/// `verify dynamics`: H, C and g of one model at one state, from its specialised code or
+/// its parametrised code at the URDF's numbers.
+struct DynamicsAt<'a> {
+    name: &'a str,
+    q: &'a Option<Vec<f64>>,
+    qd: &'a Option<Vec<f64>>,
+    parametric: bool,
+}
+
+impl ModelVisitor for DynamicsAt<'_> {
+    type Output = Result<serde_json::Value, Box<dyn std::error::Error>>;
+    fn visit<G: GeneratedModel<N>, const N: usize>(self) -> Self::Output {
+        if self.parametric {
+            let model = G::parametric(G::URDF_PARAMS, 1.0)?;
+            dynamics_json::<_, N>(self.name, &model, self.q, self.qd)
+        } else {
+            dynamics_json::<_, N>(self.name, &G::specialized(), self.q, self.qd)
+        }
+    }
+}
+
 fn array<const N: usize>(
     name: &str,
     v: &Option<Vec<f64>>,
@@ -320,18 +341,12 @@ fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
             parametric,
             json,
         } => {
-            let handle = ModelHandle::resolve(&model)?;
-            // The parametrised variant at the URDF's numbers is the module's
-            // `Model::default()`, which only the module names: `with_model!` on a name
-            // resolved above.
-            let v = fxt_generated::with_model!(handle.name(), m => {
-                if parametric {
-                    dynamics_json::<_, { m::DOF }>(&model, &m::Model::default(), &q, &qd)
-                } else {
-                    dynamics_json::<_, { m::DOF }>(&model, &m::Specialized, &q, &qd)
-                }
-            })
-            .ok_or_else(|| err(format!("model {model} not compiled in")))??;
+            let v = ModelHandle::resolve(&model)?.dispatch(DynamicsAt {
+                name: &model,
+                q: &q,
+                qd: &qd,
+                parametric,
+            })?;
             if json {
                 println!("{}", serde_json::to_string_pretty(&v)?);
             } else {
