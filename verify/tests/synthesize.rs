@@ -347,13 +347,7 @@ fn an_accuracy_below_the_encoder_or_the_noise_is_refused_with_the_floor() {
         "{e}"
     );
     let e = refuse(&["--quantization", "0.004", "--noise-q", "0,0.003,0"]);
-    assert!(
-        e.contains("coordinate 0") && e.contains("2.0000e-3"),
-        "{e}"
-    );
+    assert!(e.contains("coordinate 0") && e.contains("2.0000e-3"), "{e}");
     let e = refuse(&["--quantization", "1e-4", "--noise-q", "0,0.003,0"]);
-    assert!(
-        e.contains("coordinate 1") && e.contains("3.0000e-3"),
-        "{e}"
-    );
+    assert!(e.contains("coordinate 1") && e.contains("3.0000e-3"), "{e}");
 }

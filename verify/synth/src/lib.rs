@@ -642,27 +642,15 @@ pub fn synthesize<G: GeneratedModel<N>, const N: usize>(
         last = Some((k, r));
     }
     let r = last.map(|l| l.1).unwrap_or_default();
-    let closest = closest_if_infeasible(&rounds, &t, &premise, experiment, o, budget);
+    // The closest budget only where the program itself failed (not the certificate).
+    let infeasible = rounds.last().is_some_and(|r| r.effort.is_none());
+    let closest = infeasible
+        .then(|| closest_budget(&t, &premise, experiment, o, budget))
+        .flatten();
     let mut s = done(None, r, rounds, None, closest, notes, started);
     s.closest_torque_limit = peaks.filter(|_| lost_loop.is_none());
     s.lost_loop = lost_loop;
     Ok(s)
-}
-
-/// The closest budget, only where the last round's program itself failed (not its
-/// certificate).
-fn closest_if_infeasible<const N: usize>(
-    rounds: &[Round],
-    t: &PaperGains<N>,
-    premise: &DisturbanceBounds,
-    experiment: &Experiment<N>,
-    o: &SynthOptions,
-    budget: f64,
-) -> Option<f64> {
-    let infeasible = rounds.last().is_some_and(|r| r.effort.is_none());
-    infeasible
-        .then(|| closest_budget(t, premise, experiment, o, budget))
-        .flatten()
 }
 
 /// The premise of the next round after a failed certificate: the candidates (raised to
