@@ -11,7 +11,8 @@
 //!   robot's 500 N·m on every coordinate, encoder quantization 2π/2²⁰, the controller's q̈
 //!   estimate, the initial box |e(0)| ≤ 0.5 rad, |q̇(0)| ≤ 0.1 rad/s — with the gains
 //!   synthesised for it (`tests/gains/paper_robot_flown.toml`, the command in its header),
-//!   to compare with `paper_robot/current` in one run.
+//!   to compare with `paper_robot/current` in one run; `paper_robot_flown/flown_dopri5`,
+//!   the same with the plant held by adaptive DOPRI5 steps (`simulation.integrator`).
 //! * `floating_7dof/current`, `floating_7dof/dt5e-4`: SPART's 7-DOF free-floating arm
 //!   (`angle_tolerance = 1e-5`), gains `tests/gains/floating_7dof_snapped.toml`
 //!   (`verify synthesize --budget 10 --accuracy 1e-3`), at the default step and at
@@ -49,6 +50,13 @@ const FLOWN_LOOP: &[&str] = &[
     "e_box = 0.5",
     "qd_box = 0.1",
 ];
+
+/// [`FLOWN_LOOP`] with the plant held by adaptive DOPRI5 steps instead of RK4 at 1e-4 s.
+fn flown_dopri5() -> Vec<&'static str> {
+    let mut lines = FLOWN_LOOP.to_vec();
+    lines.insert(1, "integrator = \"dopri5\"");
+    lines
+}
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
@@ -127,11 +135,18 @@ fn bench(c: &mut Criterion) {
     bench_sweep::<fxt_generated::paper_robot::Generated, 3>(
         c,
         "paper_robot_flown",
-        &[(
-            "flown",
-            scenario("paper_robot", FLOWN_LOOP),
-            sweep(2, Horizon::Bound, SweepOptions::default().settled_dt),
-        )],
+        &[
+            (
+                "flown",
+                scenario("paper_robot", FLOWN_LOOP),
+                sweep(2, Horizon::Bound, SweepOptions::default().settled_dt),
+            ),
+            (
+                "flown_dopri5",
+                scenario("paper_robot", &flown_dopri5()),
+                sweep(2, Horizon::Bound, SweepOptions::default().settled_dt),
+            ),
+        ],
         &root().join("tests/gains/paper_robot_flown.toml"),
     );
     let name = "floating_7dof_snapped";

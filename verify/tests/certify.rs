@@ -817,3 +817,77 @@ fn cli_refuses_the_as_printed_surface_unless_simulation_only_is_allowed() {
     assert_eq!(c["guarantee"]["random_draws"], 0);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The flown loop's plant under a held torque is a smooth ODE between control samples, so
+/// the adaptive DOPRI5 hold (`simulation.integrator = "dopri5"`, its step carried over
+/// between samples) may take steps of a whole sample where RK4 takes ten of 1e-4 s. This
+/// checks that on 8 runs of the flown-loop gains (1 kHz, encoder, q̈ estimate, 500 N·m) the
+/// two certificates agree: the same verdict, failures and violations, the same settling,
+/// observer and reaching instants (on the 1 ms grid), and the margins that the premise and
+/// the accuracy are judged by within 1e-6 relative (docs/benchmarks.md gives 256 runs).
+#[test]
+fn the_dopri5_hold_certifies_the_flown_loop_as_rk4_at_1e_4_does() {
+    let gains =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/gains/paper_robot_flown.toml");
+    let run = |integrator: &str| -> serde_json::Value {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_verify"))
+            .args([
+                "certify",
+                "--model",
+                "paper_robot",
+                "--samples",
+                "8",
+                "--json",
+            ])
+            .arg("--gains")
+            .arg(&gains)
+            .args(["--set", &format!("simulation.integrator={integrator}")])
+            .output()
+            .unwrap();
+        serde_json::from_slice(&out.stdout)
+            .unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(&out.stderr)))
+    };
+    let (rk4, dopri5) = (run("rk4"), run("dopri5"));
+    assert_eq!(
+        rk4["integrator_check"]["dt"], 1e-4,
+        "the reference is RK4 at 1e-4 s"
+    );
+    for key in ["ok", "proof", "failures"] {
+        assert_eq!(rk4[key], dopri5[key], "{key}");
+    }
+    assert_eq!(
+        rk4["guarantee"]["violations"],
+        dopri5["guarantee"]["violations"]
+    );
+    let runs = |c: &serde_json::Value| c["runs"].as_array().unwrap().clone();
+    let (a, b) = (runs(&rk4), runs(&dopri5));
+    assert_eq!(a.len(), 8);
+    let values = |r: &serde_json::Value, k: &str| -> Vec<f64> {
+        r["probe"][k]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect()
+    };
+    for (x, y) in a.iter().zip(&b) {
+        for k in ["settling_time", "observer_time", "reaching_time"] {
+            assert_eq!(
+                values(x, k),
+                values(y, k),
+                "{k} of sample {}",
+                x["sample"]["index"]
+            );
+        }
+        for k in [
+            "sup_t_rate",
+            "t_jump",
+            "steady_mean_abs_error",
+            "steady_max_abs_error",
+        ] {
+            for (u, v) in values(x, k).iter().zip(values(y, k)) {
+                assert!((u - v).abs() <= 1e-6 * u.abs(), "{k}: {u} vs {v}");
+            }
+        }
+    }
+}
