@@ -228,8 +228,14 @@ fn show_header(m: &model::Robot, d: &derive::Derivation) -> String {
     let st = emit::stats(d);
     let _ = writeln!(
         out,
-        "strategy: {:?}; operations: H {}, C {}, H+C {}",
-        d.strategy, st.mass_matrix, st.coriolis_matrix, st.mass_and_coriolis
+        "strategy: {:?}; operations: H {}, C {}, H+C {}, H+bias {} ({:?}), inverse dynamics {}",
+        d.strategy,
+        st.mass_matrix,
+        st.coriolis_matrix,
+        st.mass_and_coriolis,
+        st.mass_and_bias,
+        d.mass_bias_form,
+        st.inverse_dynamics
     );
     out
 }

@@ -27,8 +27,17 @@ pub struct Derivation {
     pub gravity: Vec<Id>,
     /// `H q̈ + C q̇ + g` (uses `Qdd` leaves).
     pub inverse: Vec<Id>,
-    /// `C q̇ + g`.
+    /// `C q̇ + g` on its own (the forward dynamics' right-hand side), the cheapest
+    /// candidate by itself.
     pub bias: Vec<Id>,
+    /// `C q̇ + g` for the fused `mass_and_bias`: the candidate that needs the fewest
+    /// operations evaluated together with `H` (see `finish::finish`).
+    pub mass_bias: Vec<Id>,
+    /// Which candidate [`Self::mass_bias`] is.
+    pub mass_bias_form: BiasForm,
+    /// Whether [`Self::mass_bias`] was then replaced by its expanded (Fourier) form
+    /// (expanded strategy, when that shares more with `H`).
+    pub mass_bias_expanded: bool,
     /// Forward dynamics `q̈ = H⁻¹ (τ − C q̇ − g)` by LDLᵀ (uses `Tau` leaves).
     pub forward: Vec<Id>,
     /// The LDLᵀ pivots `D_jj` of `H`, in order; all must be > 0.
@@ -56,6 +65,29 @@ impl Derivation {
         roots.extend(self.coriolis.iter().flatten());
         g.op_count(&roots, |id| !g.is_stateful(id)).total()
     }
+
+    /// Operations of `H` and the bias `C q̇ + g` of [`Self::mass_bias`] evaluated
+    /// together (shared subexpressions once, parameter-only work free).
+    pub fn mass_and_bias_ops(&self) -> usize {
+        let g = &self.graph;
+        let mut roots: Vec<Id> = self.mass.iter().flatten().copied().collect();
+        roots.extend(&self.mass_bias);
+        g.op_count(&roots, |id| !g.is_stateful(id)).total()
+    }
+}
+
+/// How a bias `b = C(q, q̇) q̇ + g(q)` (paper eq. (1)) was derived.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub enum BiasForm {
+    /// The recursive Newton–Euler algorithm at zero accelerations, projected onto the
+    /// reduced coordinates (`recursion::reduced_bias`).
+    Rnea,
+    /// The rows of the Coriolis matrix (Christoffel factorisation, or the Christoffel
+    /// symbols of `H` for the expanded strategy) dotted with `q̇`, plus `g`.
+    CoriolisRows,
+    /// Lagrange's equation without the acceleration term, `Ḣ q̇ − ∂T/∂q + g`
+    /// (expanded strategy only).
+    Lagrange,
 }
 
 /// Derivation strategy for `H` (chosen per model by operation count).

@@ -67,3 +67,28 @@ pub(super) fn lagrange_inverse(g: &mut Graph, mass: &[Vec<Id>], gravity: &[Id]) 
     }
     lag
 }
+
+/// The bias by Lagrange's equation without the acceleration term,
+/// `b = Ḣ q̇ − ∂T/∂q + g` with `T = ½ q̇ᵀ H q̇` (`Ḣ` depends on `q̇` only, `H` on `q`): the
+/// inverse dynamics of [`lagrange_inverse`] at `q̈ = 0`, without its `Qdd` terms.
+pub(super) fn lagrange_bias(g: &mut Graph, mass: &[Vec<Id>], gravity: &[Id]) -> Vec<Id> {
+    let n = mass.len();
+    let qd: Vec<Id> = (0..n).map(|i| g.var(Var::Qd(i as u32))).collect();
+    let p: Vec<Id> = (0..n).map(|i| g.dot(&mass[i], &qd)).collect();
+    let half = g.constant(0.5);
+    let t_half = g.dot(&p, &qd);
+    let t = g.mul(half, t_half);
+    let mut tmemo = HashMap::new();
+    let mut bias = Vec::with_capacity(n);
+    for i in 0..n {
+        let hdot: Vec<Id> = (0..n)
+            .map(|j| g.time_derivative(mass[i][j], &mut tmemo))
+            .collect();
+        let hdq = g.dot(&hdot, &qd);
+        let mut memo = HashMap::new();
+        let dt = g.diff(t, Var::Q(i as u32), &mut memo);
+        let x = g.sub(hdq, dt);
+        bias.push(g.add(x, gravity[i]));
+    }
+    bias
+}

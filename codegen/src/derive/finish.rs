@@ -3,8 +3,8 @@
 //! an unrolled LDLᵀ of `H`, and for free-floating bases the base twist and the generalized
 //! Jacobians.
 
-use super::derivation::Derivation;
-use super::differentiate::lagrange_inverse;
+use super::derivation::{BiasForm, Derivation};
+use super::differentiate::{lagrange_bias, lagrange_inverse};
 use super::ldl::Ldl;
 use super::reroot::Rerooted;
 use super::sym::{Sym, Twist, M3, V3};
@@ -14,43 +14,29 @@ use crate::model::Base;
 use std::collections::HashMap;
 
 /// The bias, the fused inverse dynamics and the LDLᵀ forward dynamics. `recursive` is
-/// `(inverse, bias)` from the tree recursion; with `lagrange`, the inverse dynamics by
-/// Lagrange's equation is a candidate too; and the bias from the entries of `C` always is
-/// (it shares them with `coriolis_matrix`). The cheapest candidate of each is kept.
+/// `(inverse, bias)` from the tree recursion; with `lagrange`, the inverse dynamics and
+/// the bias by Lagrange's equation are candidates too; and the bias from the entries of
+/// `C` always is (it shares them with `coriolis_matrix`). The cheapest candidate of each
+/// is kept: for `bias` by itself, for `mass_bias` together with `H` (what the fused
+/// `mass_and_bias` evaluates).
 pub(super) fn finish(d: &mut Derivation, recursive: (Vec<Id>, Vec<Id>), lagrange: bool) {
     let n = d.dof;
-    let g = &mut d.graph;
-    let c = d.coriolis.clone();
-    let qd: Vec<Id> = (0..n).map(|i| g.var(Var::Qd(i as u32))).collect();
-    let free_ops = |g: &Graph, ids: &[Id]| g.op_count(ids, |id: Id| !g.is_stateful(id)).total();
-    // Candidates for the fused inverse dynamics and the bias; the cheapest is kept.
-    let mut inverse: Option<Vec<Id>> = None;
-    let mut bias: Option<Vec<Id>> = None;
-    let consider = |g: &Graph, slot: &mut Option<Vec<Id>>, cand: Vec<Id>| {
-        if slot
-            .as_ref()
-            .is_none_or(|cur| free_ops(g, &cand) < free_ops(g, cur))
-        {
-            *slot = Some(cand);
-        }
-    };
     let (rec_inverse, rec_bias) = recursive;
-    consider(g, &mut inverse, rec_inverse);
-    consider(g, &mut bias, rec_bias);
+    let mut inverse = vec![rec_inverse];
+    let mut biases = vec![(BiasForm::Rnea, rec_bias)];
+    let g = &mut d.graph;
     if lagrange {
-        let lag = lagrange_inverse(g, &d.mass, &d.gravity);
-        consider(g, &mut inverse, lag);
+        inverse.push(lagrange_inverse(g, &d.mass, &d.gravity));
+        biases.push((BiasForm::Lagrange, lagrange_bias(g, &d.mass, &d.gravity)));
     }
-    // Bias C q̇ + g from the C entries (shared with coriolis_matrix).
-    let from_c: Vec<Id> = (0..n)
-        .map(|i| {
-            let cq = g.dot(&c[i], &qd);
-            g.add(cq, d.gravity[i])
-        })
-        .collect();
-    consider(g, &mut bias, from_c);
-    let inverse = inverse.expect("an inverse dynamics candidate");
-    let bias = bias.expect("a bias candidate");
+    biases.push((
+        BiasForm::CoriolisRows,
+        bias_from_coriolis(g, &d.coriolis, &d.gravity),
+    ));
+    let inverse = cheapest(g, inverse, |c| c.clone());
+    let bias = cheapest(g, biases.clone(), |(_, c)| c.clone()).1;
+    let h: Vec<Id> = d.mass.iter().flatten().copied().collect();
+    let (form, mass_bias) = cheapest(g, biases, |(_, c)| [h.as_slice(), c].concat());
     // Forward dynamics: H = L D Lᵀ, then q̈ = H⁻¹ (τ − b).
     let ldl = Ldl::factor(g, &d.mass);
     let rhs: Vec<Id> = (0..n)
@@ -59,12 +45,37 @@ pub(super) fn finish(d: &mut Derivation, recursive: (Vec<Id>, Vec<Id>), lagrange
             g.sub(tau, bias[i])
         })
         .collect();
-    let x = ldl.solve(g, &rhs);
-    let piv = ldl.pivots;
+    d.forward = ldl.solve(g, &rhs);
+    d.pivots = ldl.pivots;
     d.inverse = inverse;
     d.bias = bias;
-    d.forward = x;
-    d.pivots = piv;
+    d.mass_bias = mass_bias;
+    d.mass_bias_form = form;
+}
+
+/// The candidate whose `roots` need the fewest operations (the first of equals).
+fn cheapest<T>(g: &Graph, candidates: Vec<T>, roots: impl Fn(&T) -> Vec<Id>) -> T {
+    let ops = |c: &T| g.op_count(&roots(c), |id: Id| !g.is_stateful(id)).total();
+    let mut best: Option<(usize, T)> = None;
+    for c in candidates {
+        let k = ops(&c);
+        if best.as_ref().is_none_or(|(b, _)| k < *b) {
+            best = Some((k, c));
+        }
+    }
+    best.expect("at least one candidate").1
+}
+
+/// The bias `C q̇ + g` from the rows of `C`.
+fn bias_from_coriolis(g: &mut Graph, c: &[Vec<Id>], gravity: &[Id]) -> Vec<Id> {
+    let qd: Vec<Id> = (0..c.len()).map(|i| g.var(Var::Qd(i as u32))).collect();
+    c.iter()
+        .zip(gravity)
+        .map(|(row, &gi)| {
+            let cq = g.dot(row, &qd);
+            g.add(cq, gi)
+        })
+        .collect()
 }
 
 /// Free-floating bases: the base twist `(ω₀, v₀)` implied by the joint rates (the

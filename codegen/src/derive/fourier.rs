@@ -491,6 +491,17 @@ pub fn expand_coriolis(d: &mut Derivation, mode: Mode) {
 
 /// The expanded form of `roots`, if it exists and needs fewer operations.
 pub fn expand_if_cheaper(d: &mut Derivation, flat: &[Id], mode: Mode) -> Option<Vec<Id>> {
+    expand_if_cheaper_with(d, flat, &[], mode)
+}
+
+/// The expanded form of `flat`, if it exists and needs fewer operations evaluated together
+/// with `with` (e.g. the bias of the fused `mass_and_bias` with the entries of `H`).
+pub fn expand_if_cheaper_with(
+    d: &mut Derivation,
+    flat: &[Id],
+    with: &[Id],
+    mode: Mode,
+) -> Option<Vec<Id>> {
     let n = d.dof;
     let mut polys = expand(&mut d.graph, flat, n)?;
     if mode == Mode::Specialized {
@@ -503,5 +514,6 @@ pub fn expand_if_cheaper(d: &mut Derivation, flat: &[Id], mode: Mode) -> Option<
         .collect();
     let g = &d.graph;
     let free = |id: Id| !g.is_stateful(id);
-    (g.op_count(&rebuilt, free).total() <= g.op_count(flat, free).total()).then_some(rebuilt)
+    let ops = |roots: &[Id]| g.op_count(&[with, roots].concat(), free).total();
+    (ops(&rebuilt) <= ops(flat)).then_some(rebuilt)
 }

@@ -65,7 +65,7 @@ mod tree;
 use crate::error::{Error, Result};
 use crate::expr::{Graph, Id};
 use crate::model::{Attitude, Base, Robot, StrategyChoice};
-pub use derivation::{Derivation, Mode, Strategy};
+pub use derivation::{BiasForm, Derivation, Mode, Strategy};
 use reroot::Rerooted;
 use sym::Sym;
 use tree::{Tree, TreeData};
@@ -157,6 +157,9 @@ pub(crate) fn derive_rooted(
         gravity: user(&gravity),
         inverse: vec![],
         bias: vec![],
+        mass_bias: vec![],
+        mass_bias_form: BiasForm::Rnea,
+        mass_bias_expanded: false,
         forward: vec![],
         pivots: vec![],
         base_twist: None,
@@ -177,6 +180,12 @@ pub(crate) fn derive_rooted(
         let inv = dynamics.inverse.clone();
         if let Some(better) = fourier::expand_if_cheaper(&mut dynamics, &inv, mode) {
             dynamics.inverse = better;
+        }
+        // The fused mass_and_bias: the bias's expanded form may share H's harmonics.
+        let (bias, h) = (dynamics.mass_bias.clone(), dynamics.mass.concat());
+        if let Some(better) = fourier::expand_if_cheaper_with(&mut dynamics, &bias, &h, mode) {
+            dynamics.mass_bias = better;
+            dynamics.mass_bias_expanded = true;
         }
     }
     Ok(dynamics)

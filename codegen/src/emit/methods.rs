@@ -6,7 +6,7 @@
 use super::literals::{doc, ops_sentence};
 use super::stats::{leaf_jacobian_entries, stats, Stats};
 use super::straight_line::{body, matrix};
-use crate::derive::Derivation;
+use crate::derive::{BiasForm, Derivation};
 use crate::expr::Id;
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::quote;
@@ -77,6 +77,7 @@ pub(super) fn variant_code(v: &Variant, ty: TokenStream) -> VariantCode {
         mass_matrix(v),
         coriolis_matrix(v),
         mass_and_coriolis(v),
+        mass_and_bias(v),
         gravity_torque(v),
         inverse_dynamics(v),
         forward_dynamics(v),
@@ -109,7 +110,7 @@ pub(super) fn variant_code(v: &Variant, ty: TokenStream) -> VariantCode {
 /// count.
 struct Method {
     name: &'static str,
-    summary: &'static str,
+    summary: String,
     params: TokenStream,
     args: TokenStream,
     ret: TokenStream,
@@ -224,7 +225,7 @@ fn mass_matrix(v: &Variant) -> Method {
     let m = matrix(&o, v.d.dof);
     Method {
         name: "mass_matrix",
-        summary: "H(q).",
+        summary: "H(q).".into(),
         params: quote!(q: &[f64; DOF]),
         args: quote!(q),
         ret: quote!([[f64; DOF]; DOF]),
@@ -239,7 +240,7 @@ fn coriolis_matrix(v: &Variant) -> Method {
     let m = matrix(&o, v.d.dof);
     Method {
         name: "coriolis_matrix",
-        summary: "C(q, q̇).",
+        summary: "C(q, q̇).".into(),
         params: quote!(q: &[f64; DOF], qd: &[f64; DOF]),
         args: quote!(q, qd),
         ret: quote!([[f64; DOF]; DOF]),
@@ -258,7 +259,7 @@ fn mass_and_coriolis(v: &Variant) -> Method {
     let mc = matrix(&o[n * n..], n);
     Method {
         name: "mass_and_coriolis",
-        summary: "H(q) and C(q, q̇), shared subexpressions computed once.",
+        summary: "H(q) and C(q, q̇), shared subexpressions computed once.".into(),
         params: quote!(q: &[f64; DOF], qd: &[f64; DOF]),
         args: quote!(q, qd),
         ret: quote!(([[f64; DOF]; DOF], [[f64; DOF]; DOF])),
@@ -267,12 +268,50 @@ fn mass_and_coriolis(v: &Variant) -> Method {
     }
 }
 
+/// `mass_and_bias`: H and the bias `C q̇ + g` in one body, without forming `C`.
+fn mass_and_bias(v: &Variant) -> Method {
+    let n = v.d.dof;
+    let mut roots = entries(&v.d.mass);
+    roots.extend(&v.d.mass_bias);
+    let (s, o) = v.body(&roots);
+    let mh = matrix(&o[..n * n], n);
+    let b = &o[n * n..];
+    let summary = mass_and_bias_summary(v.d);
+    Method {
+        name: "mass_and_bias",
+        summary,
+        params: quote!(q: &[f64; DOF], qd: &[f64; DOF]),
+        args: quote!(q, qd),
+        ret: quote!(([[f64; DOF]; DOF], [f64; DOF])),
+        body: quote! { #(#s)* (#mh, [#(#b),*]) },
+        ops: v.stats.mass_and_bias,
+    }
+}
+
+/// The doc comment's first sentence of `mass_and_bias`: what it computes and which form of
+/// the bias was kept (the one with fewest operations together with `H`).
+fn mass_and_bias_summary(d: &Derivation) -> String {
+    let form = match d.mass_bias_form {
+        BiasForm::Rnea => "the Newton–Euler recursion at q̈ = 0",
+        BiasForm::CoriolisRows => "the rows of C dotted with q̇",
+        BiasForm::Lagrange => "Lagrange's equation without q̈, Ḣ q̇ − ∂T/∂q + g",
+    };
+    let expanded = if d.mass_bias_expanded {
+        ", in its expanded (Fourier) form"
+    } else {
+        ""
+    };
+    format!(
+        "H(q) and the bias C(q, q̇) q̇ + g(q) of eq. (1) in one body, shared subexpressions computed once, without forming C; the bias by {form}{expanded}, the form with the fewest operations together with H."
+    )
+}
+
 /// `gravity_torque`: g(q).
 fn gravity_torque(v: &Variant) -> Method {
     let (s, o) = v.body(&v.d.gravity);
     Method {
         name: "gravity_torque",
-        summary: "g(q).",
+        summary: "g(q).".into(),
         params: quote!(q: &[f64; DOF]),
         args: quote!(q),
         ret: quote!([f64; DOF]),
@@ -286,7 +325,7 @@ fn inverse_dynamics(v: &Variant) -> Method {
     let (s, o) = v.body(&v.d.inverse);
     Method {
         name: "inverse_dynamics",
-        summary: "τ = H q̈ + C q̇ + g, without forming H or C.",
+        summary: "τ = H q̈ + C q̇ + g, without forming H or C.".into(),
         params: quote!(q: &[f64; DOF], qd: &[f64; DOF], qdd: &[f64; DOF]),
         args: quote!(q, qd, qdd),
         ret: quote!([f64; DOF]),
@@ -313,7 +352,8 @@ fn forward_dynamics(v: &Variant) -> Method {
     });
     Method {
         name: "forward_dynamics",
-        summary: "q̈ = H⁻¹ (τ − C q̇ − g) by an unrolled LDLᵀ of H; `Err` on a non-positive pivot.",
+        summary: "q̈ = H⁻¹ (τ − C q̇ − g) by an unrolled LDLᵀ of H; `Err` on a non-positive pivot."
+            .into(),
         params: quote!(q: &[f64; DOF], qd: &[f64; DOF], tau: &[f64; DOF]),
         args: quote!(q, qd, tau),
         ret: quote!(Result<[f64; DOF], SingularInertia>),

@@ -28,8 +28,8 @@ pub(super) fn module_doc(model: &Robot, specialized: &Derivation, ops: &Stats) -
     .chain(snapped_angles(model))
     .chain([
         format!(
-            "- Operations (specialised): H {}, C {}, H+C {}, inverse dynamics {}, forward dynamics {}.",
-            ops.mass_matrix, ops.coriolis_matrix, ops.mass_and_coriolis, ops.inverse_dynamics, ops.forward_dynamics
+            "- Operations (specialised): H {}, C {}, H+C {}, H + bias {}, inverse dynamics {}, forward dynamics {}.",
+            ops.mass_matrix, ops.coriolis_matrix, ops.mass_and_coriolis, ops.mass_and_bias, ops.inverse_dynamics, ops.forward_dynamics
         ),
         String::new(),
         "`Model` reads its link parameters from a `Params` value; `Specialized` has the URDF's values folded in.".into(),

@@ -9,6 +9,8 @@ pub struct Stats {
     pub mass_matrix: usize,
     pub coriolis_matrix: usize,
     pub mass_and_coriolis: usize,
+    /// `H` and the bias `C q̇ + g` together (the fused `mass_and_bias`).
+    pub mass_and_bias: usize,
     pub gravity_torque: usize,
     pub inverse_dynamics: usize,
     /// The solve and the LDLᵀ pivots it checks.
@@ -31,6 +33,7 @@ pub fn stats(d: &Derivation) -> Stats {
         mass_matrix: ops(&upper(&d.mass)),
         coriolis_matrix: ops(&c),
         mass_and_coriolis: d.mass_and_coriolis_ops(),
+        mass_and_bias: d.mass_and_bias_ops(),
         gravity_torque: ops(&d.gravity),
         inverse_dynamics: ops(&d.inverse),
         forward_dynamics: ops(&fwd),

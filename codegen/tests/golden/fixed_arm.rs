@@ -5,7 +5,7 @@
 - Base: fixed base, gravity [0.0, 0.0, -9.81] m/s².
 - Coordinates (3): yaw, pitch, reach.
 - Strategy for H: fully expanded trigonometric (Fourier) form.
-- Operations (specialised): H 22, C 62, H+C 78, inverse dynamics 104, forward dynamics 161.
+- Operations (specialised): H 22, C 62, H+C 78, H + bias 86, inverse dynamics 104, forward dynamics 161.
 
 `Model` reads its link parameters from a `Params` value; `Specialized` has the URDF's values folded in.*/
 #[allow(
@@ -876,6 +876,97 @@ pub mod fixed_arm {
                 [[x23, x27, x32], [x33, x34, x37], [x38, x39, 0.0_f64]],
             )
         }
+        /// H(q) and the bias C(q, q̇) q̇ + g(q) of eq. (1) in one body, shared subexpressions computed once, without forming C; the bias by Lagrange's equation without q̈, Ḣ q̇ − ∂T/∂q + g, the form with the fewest operations together with H. 293 operations.
+        #[inline]
+        fn mass_and_bias(
+            &self,
+            q: &[f64; DOF],
+            qd: &[f64; DOF],
+        ) -> ([[f64; DOF]; DOF], [f64; DOF]) {
+            let d = &self.derived;
+            let x0 = d[1] * (d[0] * q[2]);
+            let x1 = q[2] * d[1];
+            let x2 = d[8] * x1;
+            let x3 = d[1] * (q[2] * q[2]);
+            let x4 = 0.5_f64 * x3;
+            let (s5, c5) = ::fxt_control::math::sin_cos(q[1]);
+            let x6 = d[18] - 2.0_f64 * (d[1] * (d[17] * q[2])) + d[19] + d[20] + d[21]
+                + 2.0_f64 * (d[1] * (d[22] * q[2])) + d[23];
+            let x7 = d[14] + d[10] + x4 + x2 + d[4] + d[3] + x0 + d[25] + d[26] + d[27]
+                + d[28] + d[29];
+            let x8 = c5 * c5 - s5 * s5;
+            let x9 = s5 * c5;
+            let x10 = d[35] + d[31] - d[1] * (d[30] * q[2]) + d[32] - d[33] * x1 + d[34];
+            let x11 = d[16] + d[15] + d[9] + d[2] + x0 + d[3] + d[4] + d[5] + d[6] + d[7]
+                + x2 + x4 + d[10] + d[11] + d[12] + d[13] + d[14] + c5 * x6 + s5 * d[24]
+                + x7 * x8 + 2.0_f64 * (x9 * x10);
+            let x12 = d[46] + d[42] + d[39] - d[1] * (d[38] * q[2]) + d[40] + d[41]
+                + d[43] + d[44] * x1 + d[45];
+            let x13 = d[37] + c5 * d[36] + s5 * x12;
+            let x14 = c5 * d[47];
+            let x15 = d[59] + d[58] + d[57] + x3 + d[52] + d[50] + d[48] + 2.0_f64 * x0
+                + d[49] + d[51] + d[53] + d[54] + d[55] + d[56] + 2.0_f64 * x2;
+            let x16 = s5 * qd[1];
+            let x17 = x16 * d[47];
+            let x18 = d[1] * (d[0] * qd[2]);
+            let x19 = d[1] * qd[2];
+            let x20 = d[8] * x19;
+            let x21 = d[1] * (q[2] * qd[2]);
+            let x22 = x18 + x20 + x21;
+            let x23 = c5 * qd[1];
+            let x24 = x23 * x12 + s5 * (d[44] * x19 - d[1] * (d[38] * qd[2]))
+                - x16 * d[36];
+            let x25 = qd[0]
+                * (x22
+                    + c5
+                        * (2.0_f64 * (d[1] * (d[22] * qd[2]))
+                            - 2.0_f64 * (d[1] * (d[17] * qd[2]))) - x16 * x6
+                    + x23 * d[24] + x8 * x22
+                    + x7 * (-(2.0_f64 * (c5 * x16)) - 2.0_f64 * (s5 * x23))
+                    + 2.0_f64
+                        * (x10 * (c5 * x23 - s5 * x16)
+                            + x9 * (-(d[1] * (d[30] * qd[2])) - d[33] * x19)))
+                + qd[1] * x24 - qd[2] * x17;
+            let (s26, c26) = ::fxt_control::math::sin_cos(q[0]);
+            let x27 = d[17] + d[65] * c26 - d[66] * s26;
+            let x28 = d[38] + d[65] * s26 + d[66] * c26;
+            let x29 = c5 * s26;
+            let x30 = s5 * s26;
+            let x31 = c5 * c26;
+            let x32 = s5 * c26;
+            let x33 = c5 * x12 - s5 * d[36];
+            let x34 = s5 * d[47];
+            let x35 = qd[0] * x24
+                + qd[1] * (2.0_f64 * x21 + 2.0_f64 * x18 + 2.0_f64 * x20)
+                - 0.5_f64
+                    * (qd[0]
+                        * (qd[0]
+                            * (c5 * d[24] - s5 * x6 - 4.0_f64 * (x7 * x9)
+                                + 2.0_f64 * (x8 * x10)) + qd[1] * x33 - qd[2] * x34)
+                        + qd[1] * (qd[0] * x33) - qd[2] * (qd[0] * x34))
+                - (-(9.81_f64
+                    * (s26
+                        * (d[71] * (x28 + d[68] * x29 - d[69] * x30 - d[70] * c26)
+                            + d[1]
+                                * (x28 + d[0] * x29 - d[30] * x30 - d[72] * c26 + q[2] * x29
+                                    + d[8] * x29 - d[33] * x30 - d[73] * c26))))
+                    - 9.81_f64
+                        * (c26
+                            * (d[71] * (x27 + d[68] * x31 - d[69] * x32 + d[70] * s26)
+                                + d[1]
+                                    * (x27 + d[0] * x31 - d[30] * x32 + d[72] * s26 + q[2] * x31
+                                        + d[8] * x31 - d[33] * x32 + d[73] * s26)))
+                    - 9.81_f64 * (d[67] * (-(c26 * x27) - s26 * x28)));
+            let x36 = x1 + d[60];
+            let x37 = s5 * d[63];
+            let x38 = 9.81_f64 * (s5 * d[1]) + -(qd[0] * x17)
+                - 0.5_f64
+                    * (qd[0]
+                        * (qd[0] * (x36 + c5 * d[61] + x8 * x36 + 2.0_f64 * (x9 * d[62]))
+                            + qd[1] * x37)
+                        + qd[1] * (qd[0] * x37 + qd[1] * (2.0_f64 * x1 + d[64])));
+            ([[x11, x13, x14], [x13, x15, d[62]], [x14, d[62], d[1]]], [x25, x35, x38])
+        }
         /// g(q). 75 operations.
         #[inline]
         fn gravity_torque(&self, q: &[f64; DOF]) -> [f64; DOF] {
@@ -1000,7 +1091,7 @@ pub mod fixed_arm {
                         + qd[1] * (qd[0] * x35 + qd[1] * (2.0_f64 * x1 + d[64])));
             [x23, x33, x36]
         }
-        /// q̈ = H⁻¹ (τ − C q̇ − g) by an unrolled LDLᵀ of H; `Err` on a non-positive pivot. 334 operations.
+        /// q̈ = H⁻¹ (τ − C q̇ − g) by an unrolled LDLᵀ of H; `Err` on a non-positive pivot. 329 operations.
         #[inline]
         fn forward_dynamics(
             &self,
@@ -1026,79 +1117,82 @@ pub mod fixed_arm {
                 + x2 + x4 + d[10] + d[11] + d[12] + d[13] + d[14] + c5 * x6 + s5 * d[24]
                 + x7 * x8 + 2.0_f64 * (x9 * x10);
             let x12 = 1.0_f64 / x11;
-            let x13 = d[1] * (d[0] * qd[2]);
-            let x14 = d[1] * qd[2];
-            let x15 = d[8] * x14;
-            let x16 = d[1] * (q[2] * qd[2]);
-            let x17 = x13 + x15 + x16;
-            let x18 = s5 * qd[1];
-            let x19 = c5 * qd[1];
-            let x20 = d[46] + d[42] + d[39] - d[1] * (d[38] * q[2]) + d[40] + d[41]
+            let x13 = s5 * qd[1];
+            let x14 = x13 * d[47];
+            let x15 = d[1] * (d[0] * qd[2]);
+            let x16 = d[1] * qd[2];
+            let x17 = d[8] * x16;
+            let x18 = d[1] * (q[2] * qd[2]);
+            let x19 = x15 + x17 + x18;
+            let x20 = c5 * qd[1];
+            let x21 = d[46] + d[42] + d[39] - d[1] * (d[38] * q[2]) + d[40] + d[41]
                 + d[43] + d[44] * x1 + d[45];
-            let x21 = x19 * x20 + s5 * (d[44] * x14 - d[1] * (d[38] * qd[2]))
-                - x18 * d[36];
-            let x22 = s5 * d[47];
-            let x23 = qd[0]
-                * (c5 * d[24] - s5 * x6 - 4.0_f64 * (x7 * x9) + 2.0_f64 * (x8 * x10))
-                + qd[1] * (c5 * x20 - s5 * d[36]) - qd[2] * x22;
-            let x24 = -(x18 * d[47]);
-            let x25 = x1 + d[60];
-            let x26 = s5 * d[63];
-            let x27 = qd[0] * (x25 + c5 * d[61] + x8 * x25 + 2.0_f64 * (x9 * d[62]))
-                + qd[1] * x26;
-            let x28 = tau[0]
-                - (0.5_f64
-                    * (qd[0]
-                        * (x17
-                            + c5
-                                * (2.0_f64 * (d[1] * (d[22] * qd[2]))
-                                    - 2.0_f64 * (d[1] * (d[17] * qd[2]))) - x18 * x6
-                            + x19 * d[24] + x8 * x17
-                            + x7 * (-(2.0_f64 * (c5 * x18)) - 2.0_f64 * (s5 * x19))
-                            + 2.0_f64
-                                * (x10 * (c5 * x19 - s5 * x18)
-                                    + x9 * (-(d[1] * (d[30] * qd[2])) - d[33] * x14))))
-                    + 0.5_f64 * (qd[1] * (x21 + x23)) + 0.5_f64 * (qd[2] * (x24 + x27)));
-            let x29 = (d[37] + c5 * d[36] + s5 * x20) * x12;
-            let x30 = d[59] + d[58] + d[57] + x3 + d[52] + d[50] + d[48] + 2.0_f64 * x0
+            let x22 = x20 * x21 + s5 * (d[44] * x16 - d[1] * (d[38] * qd[2]))
+                - x13 * d[36];
+            let x23 = tau[0]
+                - (qd[0]
+                    * (x19
+                        + c5
+                            * (2.0_f64 * (d[1] * (d[22] * qd[2]))
+                                - 2.0_f64 * (d[1] * (d[17] * qd[2]))) - x13 * x6
+                        + x20 * d[24] + x8 * x19
+                        + x7 * (-(2.0_f64 * (c5 * x13)) - 2.0_f64 * (s5 * x20))
+                        + 2.0_f64
+                            * (x10 * (c5 * x20 - s5 * x13)
+                                + x9 * (-(d[1] * (d[30] * qd[2])) - d[33] * x16)))
+                    + qd[1] * x22 - qd[2] * x14);
+            let x24 = (d[37] + c5 * d[36] + s5 * x21) * x12;
+            let x25 = d[59] + d[58] + d[57] + x3 + d[52] + d[50] + d[48] + 2.0_f64 * x0
                 + d[49] + d[51] + d[53] + d[54] + d[55] + d[56] + 2.0_f64 * x2
-                - x11 * (x29 * x29);
-            let x31 = 1.0_f64 / x30;
-            let (s32, c32) = ::fxt_control::math::sin_cos(q[0]);
-            let x33 = d[17] + d[65] * c32 - d[66] * s32;
-            let x34 = d[38] + d[65] * s32 + d[66] * c32;
-            let x35 = c5 * s32;
-            let x36 = s5 * s32;
-            let x37 = c5 * c32;
-            let x38 = s5 * c32;
-            let x39 = qd[0] * x22;
-            let x40 = qd[0] * x26 + qd[1] * (2.0_f64 * x1 + d[64]);
-            let x41 = tau[1]
-                - (0.5_f64 * (qd[0] * (x21 - x23))
-                    + 0.5_f64 * (qd[1] * (2.0_f64 * x16 + 2.0_f64 * x13 + 2.0_f64 * x15))
-                    + 0.5_f64 * (qd[2] * (x39 + x40))
+                - x11 * (x24 * x24);
+            let x26 = 1.0_f64 / x25;
+            let (s27, c27) = ::fxt_control::math::sin_cos(q[0]);
+            let x28 = d[17] + d[65] * c27 - d[66] * s27;
+            let x29 = d[38] + d[65] * s27 + d[66] * c27;
+            let x30 = c5 * s27;
+            let x31 = s5 * s27;
+            let x32 = c5 * c27;
+            let x33 = s5 * c27;
+            let x34 = c5 * x21 - s5 * d[36];
+            let x35 = s5 * d[47];
+            let x36 = tau[1]
+                - (qd[0] * x22 + qd[1] * (2.0_f64 * x18 + 2.0_f64 * x15 + 2.0_f64 * x17)
+                    - 0.5_f64
+                        * (qd[0]
+                            * (qd[0]
+                                * (c5 * d[24] - s5 * x6 - 4.0_f64 * (x7 * x9)
+                                    + 2.0_f64 * (x8 * x10)) + qd[1] * x34 - qd[2] * x35)
+                            + qd[1] * (qd[0] * x34) - qd[2] * (qd[0] * x35))
                     - (-(9.81_f64
-                        * (s32
-                            * (d[71] * (x34 + d[68] * x35 - d[69] * x36 - d[70] * c32)
+                        * (s27
+                            * (d[71] * (x29 + d[68] * x30 - d[69] * x31 - d[70] * c27)
                                 + d[1]
-                                    * (x34 + d[0] * x35 - d[30] * x36 - d[72] * c32 + q[2] * x35
-                                        + d[8] * x35 - d[33] * x36 - d[73] * c32))))
+                                    * (x29 + d[0] * x30 - d[30] * x31 - d[72] * c27 + q[2] * x30
+                                        + d[8] * x30 - d[33] * x31 - d[73] * c27))))
                         - 9.81_f64
-                            * (c32
-                                * (d[71] * (x33 + d[68] * x37 - d[69] * x38 + d[70] * s32)
+                            * (c27
+                                * (d[71] * (x28 + d[68] * x32 - d[69] * x33 + d[70] * s27)
                                     + d[1]
-                                        * (x33 + d[0] * x37 - d[30] * x38 + d[72] * s32 + q[2] * x37
-                                            + d[8] * x37 - d[33] * x38 + d[73] * s32)))
-                        - 9.81_f64 * (d[67] * (-(c32 * x33) - s32 * x34)))) - x29 * x28;
-            let x42 = c5 * d[47] * x12;
-            let x43 = x31 * (d[62] - x11 * (x29 * x42));
-            let x44 = d[1] - x11 * (x42 * x42) - x30 * (x43 * x43);
-            let x45 = 1.0_f64 / x44
+                                        * (x28 + d[0] * x32 - d[30] * x33 + d[72] * s27 + q[2] * x32
+                                            + d[8] * x32 - d[33] * x33 + d[73] * s27)))
+                        - 9.81_f64 * (d[67] * (-(c27 * x28) - s27 * x29)))) - x24 * x23;
+            let x37 = c5 * d[47] * x12;
+            let x38 = x26 * (d[62] - x11 * (x24 * x37));
+            let x39 = d[1] - x11 * (x37 * x37) - x25 * (x38 * x38);
+            let x40 = x1 + d[60];
+            let x41 = s5 * d[63];
+            let x42 = 1.0_f64 / x39
                 * (tau[2]
-                    - (9.81_f64 * (s5 * d[1]) + 0.5_f64 * (qd[0] * (x24 - x27))
-                        + 0.5_f64 * (qd[1] * (-x39 - x40))) - x42 * x28 - x43 * x41);
-            let x46 = x31 * x41 - x43 * x45;
-            let x47 = x12 * x28 - x29 * x46 - x42 * x45;
+                    - (9.81_f64 * (s5 * d[1]) + -(qd[0] * x14)
+                        - 0.5_f64
+                            * (qd[0]
+                                * (qd[0]
+                                    * (x40 + c5 * d[61] + x8 * x40 + 2.0_f64 * (x9 * d[62]))
+                                    + qd[1] * x41)
+                                + qd[1] * (qd[0] * x41 + qd[1] * (2.0_f64 * x1 + d[64]))))
+                    - x37 * x23 - x38 * x36);
+            let x43 = x26 * x36 - x38 * x42;
+            let x44 = x12 * x23 - x24 * x43 - x37 * x42;
             let pivot = x11;
             if !(pivot > 0.0 && pivot.is_finite()) {
                 return Err(SingularInertia {
@@ -1106,21 +1200,21 @@ pub mod fixed_arm {
                     value: pivot,
                 });
             }
-            let pivot = x30;
+            let pivot = x25;
             if !(pivot > 0.0 && pivot.is_finite()) {
                 return Err(SingularInertia {
                     pivot: 1,
                     value: pivot,
                 });
             }
-            let pivot = x44;
+            let pivot = x39;
             if !(pivot > 0.0 && pivot.is_finite()) {
                 return Err(SingularInertia {
                     pivot: 2,
                     value: pivot,
                 });
             }
-            Ok([x47, x46, x45])
+            Ok([x44, x43, x42])
         }
     }
     /// The model with the URDF's parameters folded into the code.
@@ -1230,6 +1324,53 @@ pub mod fixed_arm {
                 [[x5, x6, x7], [x6, x8, 0.0_f64], [x7, 0.0_f64, 1.5_f64]],
                 [[x13, x18, x22], [x23, x24, x27], [x29, x30, 0.0_f64]],
             )
+        }
+        /// H(q) and the bias C(q, q̇) q̇ + g(q) of eq. (1) in one body, shared subexpressions computed once, without forming C; the bias by Lagrange's equation without q̈, Ḣ q̇ − ∂T/∂q + g, in its expanded (Fourier) form, the form with the fewest operations together with H. 86 operations.
+        #[inline]
+        fn mass_and_bias(
+            &self,
+            q: &[f64; DOF],
+            qd: &[f64; DOF],
+        ) -> ([[f64; DOF]; DOF], [f64; DOF]) {
+            let x0 = 1.0899999999999999_f64 * q[2];
+            let x1 = q[2] * q[2];
+            let x2 = 0.75_f64 * x1;
+            let (s3, c3) = ::fxt_control::math::sin_cos(q[1]);
+            let x4 = c3 * c3 - s3 * s3;
+            let x5 = 0.5431999999999999_f64 + x0 + x2
+                + (x2 + x0 + 0.5166499999999998_f64) * x4;
+            let x6 = s3 * ((-0.019499999999999997_f64) - 0.025_f64 * q[2]);
+            let x7 = 0.025_f64 * c3;
+            let x8 = 1.0386999999999997_f64 + 2.1799999999999997_f64 * q[2]
+                + 1.5_f64 * x1;
+            let x9 = s3 * c3;
+            let x10 = q[2] * qd[0];
+            let x11 = qd[0] * x1;
+            let x12 = 1.5_f64 * (qd[2] * x10) + 1.0899999999999999_f64 * (qd[0] * qd[2]);
+            let x13 = q[2] * qd[1];
+            let x14 = qd[1] * x13;
+            let x15 = qd[1] * qd[1];
+            let x16 = qd[1] * qd[2];
+            let x17 = 2.0_f64
+                * (x9
+                    * (-(2.1799999999999997_f64 * (qd[1] * x10))
+                        - 1.5_f64 * (qd[1] * x11)
+                        - 1.0332999999999997_f64 * (qd[0] * qd[1]))) + x12
+                + c3 * (-(0.025_f64 * x14) - 0.019499999999999997_f64 * x15)
+                - 0.05_f64 * (s3 * x16) + x4 * x12;
+            let x18 = qd[0] * x10;
+            let x19 = qd[0] * qd[0];
+            let x20 = 2.0_f64
+                * (x9
+                    * (1.0899999999999999_f64 * x18 + 0.75_f64 * (qd[0] * x11)
+                        + 0.5166499999999998_f64 * x19))
+                + c3 * (16.5789_f64 + 14.715_f64 * q[2]) + 3.0_f64 * (qd[2] * x13)
+                + 2.1799999999999997_f64 * x16;
+            let x21 = -(0.75_f64 * x18);
+            let x22 = -(0.5449999999999999_f64 * x19);
+            let x23 = x4 * (x21 + x22) + 14.715_f64 * s3 + x21 - 1.5_f64 * x14 + x22
+                - 1.0899999999999999_f64 * x15;
+            ([[x5, x6, x7], [x6, x8, 0.0_f64], [x7, 0.0_f64, 1.5_f64]], [x17, x20, x23])
         }
         /// g(q). 30 operations.
         #[inline]

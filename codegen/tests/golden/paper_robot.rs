@@ -5,7 +5,7 @@
 - Base: free-floating base (planar), zero momentum, attitude actuated (a coordinate).
 - Coordinates (3): base:theta, joint1, joint2.
 - Strategy for H: fully expanded trigonometric (Fourier) form.
-- Operations (specialised): H 21, C 43, H+C 60, inverse dynamics 98, forward dynamics 110.
+- Operations (specialised): H 21, C 43, H+C 60, H + bias 65, inverse dynamics 98, forward dynamics 110.
 
 `Model` reads its link parameters from a `Params` value; `Specialized` has the URDF's values folded in.*/
 #[allow(
@@ -811,6 +811,61 @@ pub mod paper_robot {
                 [[x21, x32, x39], [x40, x41, x47], [x48, x49, 0.0_f64]],
             )
         }
+        /// H(q) and the bias C(q, q̇) q̇ + g(q) of eq. (1) in one body, shared subexpressions computed once, without forming C; the bias by the rows of C dotted with q̇, in its expanded (Fourier) form, the form with the fewest operations together with H. 188 operations.
+        #[inline]
+        fn mass_and_bias(
+            &self,
+            q: &[f64; DOF],
+            qd: &[f64; DOF],
+        ) -> ([[f64; DOF]; DOF], [f64; DOF]) {
+            let d = &self.derived;
+            let (s0, c0) = ::fxt_control::math::sin_cos(q[2]);
+            let x1 = c0 * d[0];
+            let x2 = s0 * d[2];
+            let (s3, c3) = ::fxt_control::math::sin_cos(q[1]);
+            let x4 = c3 * c0 - s3 * s0;
+            let x5 = c3 * s0 + s3 * c0;
+            let x6 = d[1] + x1 + x2 + c3 * d[3] + s3 * d[4] + x4 * d[5] + x5 * d[6];
+            let x7 = x2 + x1 + d[7] + c3 * d[8] + s3 * d[9] + x4 * d[10] + x5 * d[11];
+            let x8 = d[13] + c0 * d[12] + s0 * d[14];
+            let x9 = x8 + x4 * d[15] + x5 * d[16];
+            let x10 = x2 + x1 + d[17] + c3 * d[18] + s3 * d[19] + x4 * d[20]
+                + x5 * d[21];
+            let x11 = x8 + x4 * d[22] + x5 * d[23];
+            let x12 = qd[0] * qd[2];
+            let x13 = qd[1] * qd[2];
+            let x14 = qd[2] * qd[2];
+            let x15 = c0 * (d[2] * x12 + d[2] * x13 + d[14] * x14)
+                + s0 * (-(d[0] * x12) - d[0] * x13 - d[12] * x14);
+            let x16 = qd[0] * qd[1];
+            let x17 = qd[1] * qd[1];
+            let x18 = x15 + c3 * (d[4] * x16 + d[9] * x17)
+                + s3 * (-(d[3] * x16) - d[8] * x17)
+                + x4
+                    * (d[6] * x16 + d[6] * x12 + d[11] * x13 + d[16] * x13 + d[11] * x17
+                        + d[16] * x14)
+                + x5
+                    * (-(d[5] * x16) - d[5] * x12 - d[10] * x13 - d[15] * x13
+                        - d[10] * x17 - d[15] * x14);
+            let x19 = qd[0] * qd[0];
+            let x20 = -(0.5_f64 * (d[6] * x19));
+            let x21 = 0.5_f64 * (d[21] * x17);
+            let x22 = 0.5_f64 * (d[5] * x19);
+            let x23 = 0.5_f64 * (d[20] * x17);
+            let x24 = x15 + c3 * (0.5_f64 * (d[19] * x17) - 0.5_f64 * (d[4] * x19))
+                + s3 * (0.5_f64 * (d[3] * x19) - 0.5_f64 * (d[18] * x17))
+                + x4
+                    * (d[11] * x12 - d[16] * x12 + x20 + d[21] * x13 + x21 + d[23] * x14)
+                + x5
+                    * (d[15] * x12 - d[10] * x12 + x22 - d[20] * x13 - x23
+                        - d[22] * x14);
+            let x25 = c0
+                * (-(d[2] * x16) - 0.5_f64 * (d[2] * x19) - 0.5_f64 * (d[2] * x17))
+                + s0 * (d[0] * x16 + 0.5_f64 * (d[0] * x19) + 0.5_f64 * (d[0] * x17))
+                + x4 * (x20 + d[16] * x16 - d[11] * x16 - x21 + d[23] * x17)
+                + x5 * (x23 + x22 + d[10] * x16 - d[15] * x16 - d[22] * x17);
+            ([[x6, x7, x9], [x7, x10, x11], [x9, x11, d[13]]], [x18, x24, x25])
+        }
         /// g(q). 0 operations.
         #[inline]
         fn gravity_torque(&self, q: &[f64; DOF]) -> [f64; DOF] {
@@ -1113,6 +1168,50 @@ pub mod paper_robot {
             (
                 [[x4, x7, x9], [x7, x5, x8], [x9, x8, 2.202127659574468_f64]],
                 [[x14, x16, x20], [x22, x10, x19], [x24, x23, 0.0_f64]],
+            )
+        }
+        /// H(q) and the bias C(q, q̇) q̇ + g(q) of eq. (1) in one body, shared subexpressions computed once, without forming C; the bias by the rows of C dotted with q̇, in its expanded (Fourier) form, the form with the fewest operations together with H. 65 operations.
+        #[inline]
+        fn mass_and_bias(
+            &self,
+            q: &[f64; DOF],
+            qd: &[f64; DOF],
+        ) -> ([[f64; DOF]; DOF], [f64; DOF]) {
+            let (s0, c0) = ::fxt_control::math::sin_cos(q[2]);
+            let x1 = 2.6808510638297873_f64 * c0;
+            let (s2, c2) = ::fxt_control::math::sin_cos(q[1]);
+            let x3 = c2 * c0 - s2 * s0;
+            let x4 = 25.329574468085106_f64 + x1 + 4.25531914893617_f64 * c2
+                + 1.2765957446808511_f64 * x3;
+            let x5 = x1 + 7.170212765957446_f64;
+            let x6 = 0.6382978723404256_f64 * x3;
+            let x7 = x5 + 2.127659574468085_f64 * c2 + x6;
+            let x8 = 2.202127659574468_f64 + 1.3404255319148937_f64 * c0;
+            let x9 = x6 + x8;
+            let x10 = c2 * s0 + s2 * c0;
+            let x11 = qd[0] * qd[1];
+            let x12 = qd[0] * qd[2];
+            let x13 = qd[1] * qd[2];
+            let x14 = qd[1] * qd[1];
+            let x15 = qd[2] * qd[2];
+            let x16 = s0
+                * (-(2.6808510638297873_f64 * x12) - 2.6808510638297873_f64 * x13
+                    - 1.3404255319148937_f64 * x15);
+            let x17 = x10
+                * (-(1.2765957446808511_f64 * x11) - 1.2765957446808511_f64 * x12
+                    - 1.2765957446808511_f64 * x13 - 0.6382978723404256_f64 * x14
+                    - 0.6382978723404256_f64 * x15) + x16
+                + s2 * (-(4.25531914893617_f64 * x11) - 2.127659574468085_f64 * x14);
+            let x18 = qd[0] * qd[0];
+            let x19 = 0.6382978723404256_f64 * (x10 * x18);
+            let x20 = x19 + x16 + 2.127659574468085_f64 * (s2 * x18);
+            let x21 = x19
+                + s0
+                    * (2.6808510638297873_f64 * x11 + 1.3404255319148937_f64 * x18
+                        + 1.3404255319148937_f64 * x14);
+            (
+                [[x4, x7, x9], [x7, x5, x8], [x9, x8, 2.202127659574468_f64]],
+                [x17, x20, x21],
             )
         }
         /// g(q). 0 operations.

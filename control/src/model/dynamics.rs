@@ -63,6 +63,18 @@ pub trait Dynamics<const N: usize> {
     /// `τ = H(q) q̈ + C(q, q̇) q̇ + g(q)`, computed without forming `H` or `C`.
     fn inverse_dynamics(&self, q: &[f64; N], qd: &[f64; N], qdd: &[f64; N]) -> [f64; N];
 
+    /// `H(q)` and the bias `b = C(q, q̇) q̇ + g(q)` of eq. (1) together: everything a
+    /// caller needs for both the inverse dynamics `τ = H q̈ + b` and the forward dynamics
+    /// `q̈ = H⁻¹ (τ − b)` at one state.
+    ///
+    /// Generated models override it with one straight-line body that shares the
+    /// trigonometry, the kinematics and the common subexpressions of `H` and `b` and never
+    /// forms `C`. The default calls [`Self::mass_matrix`] and [`Self::inverse_dynamics`] at
+    /// `q̈ = 0`, so models written by hand keep working.
+    fn mass_and_bias(&self, q: &[f64; N], qd: &[f64; N]) -> ([[f64; N]; N], [f64; N]) {
+        (self.mass_matrix(q), self.inverse_dynamics(q, qd, &[0.0; N]))
+    }
+
     /// `q̈ = H(q)⁻¹ (τ − C(q, q̇) q̇ − g(q))` by an unrolled LDLᵀ solve.
     fn forward_dynamics(
         &self,
