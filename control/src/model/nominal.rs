@@ -77,6 +77,11 @@ impl<const N: usize, M: Dynamics<N>> Dynamics<N> for Scaled<M> {
         (scale_mat(self.factor, h), scale_mat(self.factor, c))
     }
 
+    fn mass_and_bias(&self, q: &[f64; N], qd: &[f64; N]) -> ([[f64; N]; N], [f64; N]) {
+        let (h, b) = self.inner.mass_and_bias(q, qd);
+        (scale_mat(self.factor, h), scale_vec(self.factor, b))
+    }
+
     fn gravity_torque(&self, q: &[f64; N]) -> [f64; N] {
         scale_vec(self.factor, self.inner.gravity_torque(q))
     }

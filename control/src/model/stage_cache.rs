@@ -7,7 +7,7 @@
 //! ([`crate::Scaled`]), all of them use the same `H(q)` and bias `b = C(q, q̇)q̇ + g(q)`.
 //! [`Shared`] wraps a model and a [`StageCache`]: the first call at a state computes
 //! `H`, `b` and the `LDLᵀ` factors of `H` once (with the model's fused
-//! [`Dynamics::mass_and_coriolis`]); the others at the same state are a matrix-vector
+//! [`Dynamics::mass_and_bias`]); the others at the same state are a matrix-vector
 //! product or a triangular solve. Several `Shared` values may hold the same cache (the
 //! plant and the nominal model's inner model); a call at another state refreshes it.
 //!
@@ -108,12 +108,7 @@ impl<const N: usize> Evaluation<N> {
 
     /// Evaluates `model` at `(q, q̇)` in place (no copy of the whole evaluation).
     fn fill<M: Dynamics<N>>(&mut self, model: &M, q: &[f64; N], qd: &[f64; N]) {
-        let c;
-        (self.h, c) = model.mass_and_coriolis(q, qd);
-        self.bias = model.gravity_torque(q);
-        for (b, c_i) in self.bias.iter_mut().zip(&c) {
-            *b = c_i.iter().zip(qd).fold(*b, |acc, (c, qd)| acc + c * qd);
-        }
+        (self.h, self.bias) = model.mass_and_bias(q, qd);
         let mut d = [0.0; N];
         self.d = ldl(&self.h, &mut self.l, &mut d).map(|()| d);
         (self.q, self.qd, self.filled) = (*q, *qd, true);
@@ -191,6 +186,12 @@ impl<M: Dynamics<N>, const N: usize> Dynamics<N> for Shared<'_, M, N> {
 
     fn mass_and_coriolis(&self, q: &[f64; N], qd: &[f64; N]) -> ([[f64; N]; N], [[f64; N]; N]) {
         self.model.mass_and_coriolis(q, qd)
+    }
+
+    /// The cached `H` and `b` (one evaluation per state, shared with the inverse and
+    /// forward dynamics).
+    fn mass_and_bias(&self, q: &[f64; N], qd: &[f64; N]) -> ([[f64; N]; N], [f64; N]) {
+        self.with(q, qd, |e| (e.h, e.bias))
     }
 
     fn gravity_torque(&self, q: &[f64; N]) -> [f64; N] {
