@@ -57,7 +57,8 @@ pub fn rel_err(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
 }
 
 /// Check a generated model against the independent numeric reference at `samples`
-/// random states: coordinates, H, C, g and inverse dynamics to `tol` relative.
+/// random states: coordinates, H, C, g, the fused H + bias `C q̇ + g` and inverse dynamics
+/// to `tol` relative.
 pub fn check_against_reference<M: Dynamics<N>, const N: usize>(
     label: &str,
     model: &M,
@@ -93,6 +94,21 @@ pub fn check_against_reference<M: Dynamics<N>, const N: usize>(
         let (h2, c2) = model.mass_and_coriolis(&q, &qd);
         assert!(rel_err(&to_dmatrix(&h2), &h_ref) <= tol, "{label}: fused H");
         assert!(rel_err(&to_dmatrix(&c2), &c_ref) <= tol, "{label}: fused C");
+        let (h3, b3) = model.mass_and_bias(&q, &qd);
+        assert!(
+            rel_err(&to_dmatrix(&h3), &h_ref) <= tol,
+            "{label}: fused H of H + bias"
+        );
+        let b_ref = reference.inverse_dynamics(&q, &qd, &[0.0; N]);
+        let bscale = b_ref.amax().max(1e-12);
+        for i in 0..N {
+            assert!(
+                (b3[i] - b_ref[i]).abs() <= tol * bscale,
+                "{label}: fused bias [{i}] {} vs {}",
+                b3[i],
+                b_ref[i]
+            );
+        }
         let g = model.gravity_torque(&q);
         let g_ref = reference.gravity_torque(&q);
         let gscale = g_ref.amax().max(1.0);
@@ -211,4 +227,34 @@ pub fn full_vs_reduced<M: Dynamics<N>, const N: usize>(
     out.linear /= r.total_mass();
     out.angular /= r.total_mass();
     out
+}
+
+/// `mass_and_bias(q, q̇)` equals `(mass_matrix(q), inverse_dynamics(q, q̇, 0))` of the same
+/// model to `tol` relative (of each result's largest entry) at `samples` random states.
+pub fn check_mass_and_bias<M: Dynamics<N>, const N: usize>(
+    label: &str,
+    model: &M,
+    samples: usize,
+    tol: f64,
+) {
+    for (k, (q, qd)) in fxt_verify::timing::sample_states::<N>(samples, 1812 + N as u64)
+        .into_iter()
+        .enumerate()
+    {
+        let (h, b) = model.mass_and_bias(&q, &qd);
+        let h_sep = to_dmatrix(&model.mass_matrix(&q));
+        let e = rel_err(&to_dmatrix(&h), &h_sep);
+        assert!(e <= tol, "{label}: H differs by {e:e} at sample {k}");
+        let b_sep = model.inverse_dynamics(&q, &qd, &[0.0; N]);
+        let scale = b_sep.iter().fold(1e-300_f64, |m, x| m.max(x.abs()));
+        for i in 0..N {
+            let e = (b[i] - b_sep[i]).abs() / scale;
+            assert!(
+                e <= tol,
+                "{label}: bias [{i}] {} vs inverse_dynamics(q, q̇, 0) {} ({e:e} relative) at sample {k}",
+                b[i],
+                b_sep[i]
+            );
+        }
+    }
 }

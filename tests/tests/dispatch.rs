@@ -28,6 +28,14 @@ macro_rules! check_model {
             let (th, tc) = m.mass_and_coriolis(&q, &qd);
             assert_eq!(bits(&th), bits(&h), "state {k}: H, trait vs baseline");
             assert_eq!(bits(&tc), bits(&c), "state {k}: C, trait vs baseline");
+            let (hbb, bb) = m.mass_and_bias_baseline(&q, &qd);
+            let (thb, tb) = m.mass_and_bias(&q, &qd);
+            assert_eq!(
+                bits(&thb),
+                bits(&hbb),
+                "state {k}: H of H + bias, trait vs baseline"
+            );
+            assert_eq!(vbits(&tb), vbits(&bb), "state {k}: bias, trait vs baseline");
             let hb = m.mass_matrix_baseline(&q);
             let cb = m.coriolis_matrix_baseline(&q, &qd);
             let ib = m.inverse_dynamics_baseline(&q, &qd, &qdd);
@@ -58,6 +66,13 @@ macro_rules! check_model {
                 let (ah, ac) = unsafe { m.mass_and_coriolis_avx2(&q, &qd) };
                 assert_eq!(bits(&ah), bits(&h), "state {k}: H, AVX2 vs baseline");
                 assert_eq!(bits(&ac), bits(&c), "state {k}: C, AVX2 vs baseline");
+                let (abh, ab) = unsafe { m.mass_and_bias_avx2(&q, &qd) };
+                assert_eq!(
+                    bits(&abh),
+                    bits(&hbb),
+                    "state {k}: H + bias, AVX2 vs baseline"
+                );
+                assert_eq!(vbits(&ab), vbits(&bb), "state {k}: bias, AVX2 vs baseline");
                 let ai = unsafe { m.inverse_dynamics_avx2(&q, &qd, &qdd) };
                 assert_eq!(
                     vbits(&ai),
