@@ -22,6 +22,8 @@ trait Erased: Send + Sync {
     fn coriolis_matrix(&self, q: &[f64], qd: &[f64], c: &mut [f64]);
     /// `H(q)` and `C(q, q̇)` by the fused function.
     fn mass_and_coriolis(&self, q: &[f64], qd: &[f64], h: &mut [f64], c: &mut [f64]);
+    /// `H(q)` and the bias `C(q, q̇) q̇ + g(q)` by the fused function.
+    fn mass_and_bias(&self, q: &[f64], qd: &[f64], h: &mut [f64], b: &mut [f64]);
     /// `g(q)`, `k · N` values.
     fn gravity_torque(&self, q: &[f64], g: &mut [f64]);
     /// `τ(q, q̇, q̈)`.
@@ -79,6 +81,19 @@ impl<M: Dynamics<N> + Send + Sync, const N: usize> Erased for Variant<M, N> {
             let (hm, cm) = self.0.mass_and_coriolis(&arr(q), &arr(qd));
             put_matrix(&hm, h);
             put_matrix(&cm, c);
+        }
+    }
+
+    fn mass_and_bias(&self, q: &[f64], qd: &[f64], h: &mut [f64], b: &mut [f64]) {
+        for (((q, qd), h), b) in q
+            .chunks_exact(N)
+            .zip(qd.chunks_exact(N))
+            .zip(h.chunks_exact_mut(N * N))
+            .zip(b.chunks_exact_mut(N))
+        {
+            let (hm, bv) = self.0.mass_and_bias(&arr(q), &arr(qd));
+            put_matrix(&hm, h);
+            b.copy_from_slice(&bv);
         }
     }
 
@@ -413,6 +428,30 @@ impl Model {
         finite_result(self.name, "mass_and_coriolis (H)", &h, n * n, &at, n)?;
         finite_result(self.name, "mass_and_coriolis (C)", &c, n * n, &at, n)?;
         PyTuple::new(py, [q.result(py, h, &[n, n])?, q.result(py, c, &[n, n])?])
+    }
+
+    /// ``(H(q), C(q, q̇) q̇ + g(q))`` by the fused function: the inertia and the bias of
+    /// eq. (1) from one evaluation that shares their subexpressions and never forms ``C``.
+    /// Equals ``(mass_matrix(q), inverse_dynamics(q, qd, 0))`` to rounding.
+    fn mass_and_bias<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyTuple>> {
+        let [q, qd] = self.read_all([q, qd], ["q", "qd"])?;
+        let n = self.dof();
+        let inner = &self.inner;
+        let (h, b) = detached(py, || {
+            let k = q.count(n);
+            let (mut h, mut b) = (vec![0.0; k * n * n], vec![0.0; k * n]);
+            inner.mass_and_bias(&q.data, &qd.data, &mut h, &mut b);
+            Ok((h, b))
+        })?;
+        let at = [("q", &q), ("qd", &qd)];
+        finite_result(self.name, "mass_and_bias (H)", &h, n * n, &at, n)?;
+        finite_result(self.name, "mass_and_bias (bias)", &b, n, &at, n)?;
+        PyTuple::new(py, [q.result(py, h, &[n, n])?, q.result(py, b, &[n])?])
     }
 
     /// Gravity torque ``g(q)`` (zeros for a model without gravity).

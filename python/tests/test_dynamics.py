@@ -102,6 +102,8 @@ def test_batch_equals_per_state_exactly():
         "qdd": m.forward_dynamics(q, qd, tau),
         "Hf": m.mass_and_coriolis(q, qd)[0],
         "Cf": m.mass_and_coriolis(q, qd)[1],
+        "Hb": m.mass_and_bias(q, qd)[0],
+        "b": m.mass_and_bias(q, qd)[1],
         "w": m.base_twist(q, qd)[0],
         "v": m.base_twist(q, qd)[1],
     }
@@ -115,11 +117,24 @@ def test_batch_equals_per_state_exactly():
             "qdd": m.forward_dynamics(q[i], qd[i], tau[i]),
             "Hf": m.mass_and_coriolis(q[i], qd[i])[0],
             "Cf": m.mass_and_coriolis(q[i], qd[i])[1],
+            "Hb": m.mass_and_bias(q[i], qd[i])[0],
+            "b": m.mass_and_bias(q[i], qd[i])[1],
             "w": m.base_twist(q[i], qd[i])[0],
             "v": m.base_twist(q[i], qd[i])[1],
         }
         for key, v in single.items():
             assert_bits_equal(batch[key][i], v, f"{key}, state {i}")
+
+
+def test_mass_and_bias_equals_mass_matrix_and_inverse_dynamics_at_zero_acceleration():
+    m = fxt.Model(MODEL)
+    rng = np.random.default_rng(18)
+    q, qd = (rng.uniform(-2, 2, (64, 3)) for _ in range(2))
+    h, b = m.mass_and_bias(q, qd)
+    assert h.shape == (64, 3, 3) and b.shape == (64, 3)
+    np.testing.assert_allclose(h, m.mass_matrix(q), rtol=1e-12, atol=1e-12)
+    bias = m.inverse_dynamics(q, qd, np.zeros_like(q))
+    np.testing.assert_allclose(b, bias, rtol=1e-12, atol=1e-12 * np.max(np.abs(bias)))
 
 
 def test_non_contiguous_and_integer_input_reads_the_same_values():
