@@ -2,7 +2,12 @@
 //! reference, for the paper's robot and the KUKA iiwa (fixed base); the 7-DOF free-floating
 //! arm (with and without `angle_tolerance`) against `FastFreeFloating`.
 //!
-//! Run: `cargo bench -p fxt-tests --bench dynamics`
+//! H and the bias `C q̇ + g` (`<model>/H+bias`): the fused `mass_and_bias` against the
+//! separate `mass_matrix` and `inverse_dynamics` at `q̈ = 0`, each alone too, next to
+//! `mass_and_coriolis`, for the iiwa with gravity, the 7-DOF free-floating arm and the
+//! paper's robot.
+//!
+//! Run: `cargo bench -p fxt-tests --bench dynamics` (`-- bias` for the bias groups)
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use fxt_control::Dynamics;
@@ -132,9 +137,59 @@ fn bench_free_floating(c: &mut Criterion) {
     g.finish();
 }
 
+/// `<name>/H+bias`: the fused `mass_and_bias` of `m`, the separate calls it replaces
+/// (`mass_matrix` then `inverse_dynamics` at `q̈ = 0`), each of them alone, and
+/// `mass_and_coriolis`, on the same states.
+fn bench_mass_and_bias<M: Dynamics<N>, const N: usize>(c: &mut Criterion, name: &str, m: &M) {
+    let states = sample_states::<N>(64, 1);
+    let zero = [0.0; N];
+    let mut g = c.benchmark_group(format!("{name}/H+bias"));
+    let mut i = 0usize;
+    let mut next = || {
+        i = (i + 1) % states.len();
+        &states[i]
+    };
+    g.bench_function("mass_and_bias", |b| {
+        b.iter(|| {
+            let (q, qd) = next();
+            black_box(m.mass_and_bias(black_box(q), black_box(qd)))
+        })
+    });
+    g.bench_function("mass_matrix+inverse_dynamics_qdd0", |b| {
+        b.iter(|| {
+            let (q, qd) = next();
+            let h = m.mass_matrix(black_box(q));
+            let bias = m.inverse_dynamics(black_box(q), black_box(qd), black_box(&zero));
+            black_box((h, bias))
+        })
+    });
+    g.bench_function("mass_matrix", |b| {
+        b.iter(|| black_box(m.mass_matrix(black_box(&next().0))))
+    });
+    g.bench_function("inverse_dynamics_qdd0", |b| {
+        b.iter(|| {
+            let (q, qd) = next();
+            black_box(m.inverse_dynamics(black_box(q), black_box(qd), black_box(&zero)))
+        })
+    });
+    g.bench_function("mass_and_coriolis", |b| {
+        b.iter(|| {
+            let (q, qd) = next();
+            black_box(m.mass_and_coriolis(black_box(q), black_box(qd)))
+        })
+    });
+    g.finish();
+}
+
+fn bench_bias(c: &mut Criterion) {
+    bench_mass_and_bias::<_, 7>(c, "iiwa_gravity", &fxt_tests::iiwa_gravity::Specialized);
+    bench_mass_and_bias::<_, 7>(c, "floating_7dof", &fxt_tests::floating_7dof::Specialized);
+    bench_mass_and_bias::<_, 3>(c, "paper_robot", &fxt_generated::paper_robot::Specialized);
+}
+
 criterion_group! {
     name = group;
     config = Criterion::default().sample_size(30).measurement_time(std::time::Duration::from_secs(2)).warm_up_time(std::time::Duration::from_millis(500));
-    targets = benches, bench_free_floating
+    targets = benches, bench_free_floating, bench_bias
 }
 criterion_main!(group);
