@@ -17,6 +17,8 @@ pub struct Timings {
     pub coriolis_matrix: f64,
     /// `mass_and_coriolis`: H and C computed together.
     pub mass_and_coriolis: f64,
+    /// `mass_and_bias`: H and the bias C q̇ + g computed together.
+    pub mass_and_bias: f64,
     pub gravity_torque: f64,
     pub inverse_dynamics: f64,
     pub forward_dynamics: f64,
@@ -87,6 +89,10 @@ pub fn time_model<M: Dynamics<N>, const N: usize>(model: &M, budget: Duration) -
         mass_and_coriolis: time_per_call(budget, |i| {
             let (q, qd) = &states[i % k];
             black_box(model.mass_and_coriolis(black_box(q), black_box(qd)));
+        }),
+        mass_and_bias: time_per_call(budget, |i| {
+            let (q, qd) = &states[i % k];
+            black_box(model.mass_and_bias(black_box(q), black_box(qd)));
         }),
         gravity_torque: time_per_call(budget, |i| {
             black_box(model.gravity_torque(black_box(&states[i % k].0)));

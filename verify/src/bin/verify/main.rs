@@ -361,6 +361,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn std::error::Error>> {
                     ("mass_matrix", t.mass_matrix),
                     ("coriolis_matrix", t.coriolis_matrix),
                     ("mass_and_coriolis (fused H+C)", t.mass_and_coriolis),
+                    ("mass_and_bias (fused H, Cq̇+g)", t.mass_and_bias),
                     ("gravity_torque", t.gravity_torque),
                     ("inverse_dynamics", t.inverse_dynamics),
                     ("forward_dynamics", t.forward_dynamics),
