@@ -42,7 +42,10 @@
 //!    and the inverse dynamics from Lagrange's equation; each kept only when cheaper than
 //!    the recursion's.
 //! 7. **Outputs** (`finish`): the bias `C q̇ + g` and the fused inverse dynamics
-//!    (whichever candidate is cheapest), the forward dynamics by an unrolled LDLᵀ of `H`,
+//!    (whichever candidate is cheapest), the bias of the fused `mass_and_bias` (the
+//!    candidate — Newton–Euler, rows of `C`, or Lagrange's equation, then its Fourier form
+//!    for the expanded strategy — with the fewest operations together with `H`: the
+//!    Newton–Euler recursion for recursive models), the forward dynamics by an unrolled LDLᵀ of `H`,
 //!    and for free-floating bases the base twist (momentum map) and the generalized
 //!    Jacobians `J*` of the leaf links, in the original base frame.
 //!
