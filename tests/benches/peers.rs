@@ -36,6 +36,7 @@ fn fxt_variants<D: Dynamics<N>, const N: usize>() -> Vec<Variant<D, N>> {
         ("fxt/mass_matrix+inverse_dynamics", |m, q, qd| {
             (m.mass_matrix(q), m.inverse_dynamics(q, qd, &[0.0; N]))
         }),
+        ("fxt/mass_and_bias", |m, q, qd| m.mass_and_bias(q, qd)),
         ("fxt/mass_and_coriolis+gravity_torque", |m, q, qd| {
             let (h, c) = m.mass_and_coriolis(q, qd);
             let mut bias = m.gravity_torque(q);
