@@ -47,15 +47,23 @@ pub(super) fn christoffel_coriolis(d: &mut Derivation) {
     d.coriolis = c;
 }
 
-/// The fused inverse dynamics by Lagrange's equation, `τ = d/dt (H q̇) − ∂T/∂q + g` with
-/// `T = ½ q̇ᵀ H q̇`, so that neither `H` nor `C` is formed as a matrix.
-pub(super) fn lagrange_inverse(g: &mut Graph, mass: &[Vec<Id>], gravity: &[Id]) -> Vec<Id> {
+/// The rates `q̇`, the momenta `p = H q̇` and the kinetic energy `T = ½ q̇ᵀ H q̇` of
+/// Lagrange's equation.
+fn kinetic_energy(g: &mut Graph, mass: &[Vec<Id>]) -> (Vec<Id>, Vec<Id>, Id) {
     let n = mass.len();
     let qd: Vec<Id> = (0..n).map(|i| g.var(Var::Qd(i as u32))).collect();
     let p: Vec<Id> = (0..n).map(|i| g.dot(&mass[i], &qd)).collect();
     let half = g.constant(0.5);
     let t_half = g.dot(&p, &qd);
     let t = g.mul(half, t_half);
+    (qd, p, t)
+}
+
+/// The fused inverse dynamics by Lagrange's equation, `τ = d/dt (H q̇) − ∂T/∂q + g` with
+/// `T = ½ q̇ᵀ H q̇`, so that neither `H` nor `C` is formed as a matrix.
+pub(super) fn lagrange_inverse(g: &mut Graph, mass: &[Vec<Id>], gravity: &[Id]) -> Vec<Id> {
+    let n = mass.len();
+    let (_, p, t) = kinetic_energy(g, mass);
     let mut dmemo = HashMap::new();
     let mut lag = Vec::with_capacity(n);
     for i in 0..n {
@@ -73,11 +81,7 @@ pub(super) fn lagrange_inverse(g: &mut Graph, mass: &[Vec<Id>], gravity: &[Id]) 
 /// inverse dynamics of [`lagrange_inverse`] at `q̈ = 0`, without its `Qdd` terms.
 pub(super) fn lagrange_bias(g: &mut Graph, mass: &[Vec<Id>], gravity: &[Id]) -> Vec<Id> {
     let n = mass.len();
-    let qd: Vec<Id> = (0..n).map(|i| g.var(Var::Qd(i as u32))).collect();
-    let p: Vec<Id> = (0..n).map(|i| g.dot(&mass[i], &qd)).collect();
-    let half = g.constant(0.5);
-    let t_half = g.dot(&p, &qd);
-    let t = g.mul(half, t_half);
+    let (qd, _, t) = kinetic_energy(g, mass);
     let mut tmemo = HashMap::new();
     let mut bias = Vec::with_capacity(n);
     for i in 0..n {
