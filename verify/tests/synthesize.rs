@@ -351,3 +351,57 @@ fn an_accuracy_below_the_encoder_or_the_noise_is_refused_with_the_floor() {
     let e = refuse(&["--quantization", "1e-4", "--noise-q", "0,0.003,0"]);
     assert!(e.contains("coordinate 1") && e.contains("3.0000e-3"), "{e}");
 }
+
+/// The synthesis for a sampled loop keeps every slope of the loop times the control period
+/// at most `SAMPLED_STIFFNESS` (the gains that lost the paper robot's 1 kHz loop had 2.8),
+/// and the constraint is what holds it there: the continuous-time synthesis of the same
+/// requirement goes above it.
+#[test]
+fn a_sampled_loop_synthesis_keeps_the_loop_slopes_within_the_control_period() {
+    use fxt_verify::synth::program::{Stiffness, SAMPLED_STIFFNESS};
+    let run = |extra: &[&str]| {
+        let mut sets = vec![
+            "requirement.budget=10".to_string(),
+            "requirement.accuracy=1e-3".into(),
+            "initial_set.limits=false".into(),
+            "initial_set.e_box=0.5".into(),
+        ];
+        sets.extend(extra.iter().map(|s| s.to_string()));
+        let (sc, label) = paper_scenario(&sets);
+        let experiment = Experiment::<3>::new::<Model>(&sc, &label).unwrap();
+        let t = fxt_verify::scenario::default_gains::<3>();
+        let work = tmp("stiffness").join("g.toml");
+        let s = synth::synthesize::<Model, 3>(
+            &experiment,
+            &t,
+            &quick(),
+            &work,
+            &fxt_verify::certify::Silent,
+        )
+        .unwrap();
+        let f = s.file.expect("feasible");
+        (s.coordinates, f.gains)
+    };
+    // At 100 Hz the limit (50 s⁻¹) is below what the ideal loop's gains ask.
+    let (sampled, _) = run(&["simulation.mode=\"sampled\"", "simulation.rate_hz=100"]);
+    for c in &sampled {
+        let k = c.stiffness.expect("a sampled loop reports its slopes");
+        assert!(
+            k.largest() <= SAMPLED_STIFFNESS * (1.0 + 1e-6),
+            "coordinate {}: {k:?}",
+            c.index
+        );
+    }
+    let (ideal, gains) = run(&[]);
+    assert!(ideal.iter().all(|c| c.stiffness.is_none()));
+    let one = |i: usize| {
+        let mut g = fxt_verify::gains_file::resize::<3, 1>(&gains);
+        fxt_verify::gains_file::copy_coordinate(&gains, i, &mut g, 0);
+        Stiffness::of(&g, 0.5).times(1e-2).largest()
+    };
+    let largest = (0..3).map(one).fold(0.0, f64::max);
+    assert!(
+        largest > SAMPLED_STIFFNESS,
+        "the continuous-time gains ({largest}) would not test the constraint"
+    );
+}

@@ -22,8 +22,8 @@
 //! estimated for the starting gains ([`fxt_proof::premise`]), the gains synthesised, the
 //! premise re-estimated for them, and so on until it stops growing. Then `verify certify`
 //! runs the result (64 samples by default). If a run exceeds the premise, the bounds are
-//! raised to what the runs measured times [`MEASURED_MARGIN`] and the gains synthesised
-//! again. Where the runs exceed the premise by more than [`LOST_LOOP_FACTOR`] right after a
+//! raised to what the runs measured times [`MEASURED_MARGIN`] ([`NEAR_MISS_MARGIN`] after
+//! a near miss) and the gains synthesised again. Where the runs exceed the premise by more than [`LOST_LOOP_FACTOR`] right after a
 //! near miss, the stronger gains lost the loop, and the rounds stop ([`LostLoop`]). The
 //! plant saturates at a torque limit, so a commanded peak above it is no failure (the
 //! certificate's `after_saturation` proof); the peaks are reported when the synthesis
@@ -63,13 +63,22 @@ use fxt_sim::model::ModelVisitor;
 use fxt_sim::request::{ResolvedScenario, ScenarioRequest};
 use fxt_sim::scenario::{Experiment, Scenario};
 use fxt_sim::source::Source;
-use program::{Carrier, Problem, Solved, GAINS};
+use program::{Carrier, Problem, Solved, GAINS, SAMPLED_STIFFNESS};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
 /// Factor on measured premise maxima when a certificate's runs exceed the bounds.
 pub const MEASURED_MARGIN: f64 = 1.5;
+
+/// Factor on measured premise maxima when the runs exceeded the bounds by at most
+/// [`NEAR_MISS_FACTOR`]. Decision: each raise asks for stronger gains, and stronger gains
+/// saturate the actuators more (a saturated loop is the one that is lost: on the paper
+/// robot at 500 N·m, gains of effort 218 lose it even in the continuous-time ideal, while
+/// those of effort 138 miss the premise by 5 % in 1 000 runs). Near a pass the raise covers
+/// what was measured and a tenth more, so the gains grow only as much as the measurements
+/// ask; far from one, the larger margin saves rounds.
+pub const NEAR_MISS_MARGIN: f64 = 1.1;
 
 /// The exponents searched, per phase (the first of each is the paper's Table 2).
 ///
@@ -159,6 +168,9 @@ pub struct CoordinateResult {
     pub carrier: Carrier,
     /// `(η, γ)`, `(v₁, v₂)`, `(b₁, g₁)` chosen.
     pub exponents: [(f64, f64); 3],
+    /// The loop's largest slopes times the control period (sampled loop only; each at most
+    /// [`program::SAMPLED_STIFFNESS`]).
+    pub stiffness: Option<program::Stiffness>,
 }
 
 /// One premise round.
@@ -321,6 +333,19 @@ fn problem<const N: usize>(
         carrier: Carrier::Linear,
         weights: o.weights,
         gain_box: o.gain_box,
+        sampled: sampled_loop(experiment, i),
+    }
+}
+
+/// The control period and coordinate `i`'s largest `|e(0)|` of a sampled loop
+/// ([`program::Stiffness`]); `None` for the continuous-time ideal.
+fn sampled_loop<const N: usize>(experiment: &Experiment<N>, i: usize) -> Option<(f64, f64)> {
+    match experiment.config.mode {
+        fxt_sim::sim::ControlMode::Sampled { rate_hz } => {
+            let [lo, hi] = experiment.requirement.initial_error[i];
+            Some((1.0 / rate_hz, lo.abs().max(hi.abs())))
+        }
+        _ => None,
     }
 }
 
@@ -375,12 +400,16 @@ fn solve_coordinate<const N: usize>(
             }
         }
     }
-    best.map(|(solved, carrier)| CoordinateResult {
-        index: i,
-        name: experiment.coordinates[i].clone(),
-        solved,
-        carrier,
-        exponents: ex,
+    best.map(|(solved, carrier)| {
+        let stiffness = problem(t, i, ex, k, premise, experiment, o).stiffness(&solved.gains);
+        CoordinateResult {
+            index: i,
+            name: experiment.coordinates[i].clone(),
+            solved,
+            carrier,
+            exponents: ex,
+            stiffness,
+        }
     })
 }
 
@@ -410,9 +439,10 @@ fn resolve_all<const N: usize>(
     fixed
         .par_iter()
         .map(|c| {
-            let (solved, carrier) =
-                solve_carriers(&problem(t, c.index, c.exponents, k, premise, experiment, o))?;
+            let p = problem(t, c.index, c.exponents, k, premise, experiment, o);
+            let (solved, carrier) = solve_carriers(&p)?;
             Some(CoordinateResult {
+                stiffness: p.stiffness(&solved.gains),
                 solved,
                 carrier,
                 ..c.clone()
@@ -632,8 +662,12 @@ pub fn synthesize<G: GeneratedModel<N>, const N: usize>(
             .filter(|f| *f <= NEAR_MISS_FACTOR)
             .map(|f| (f, this_effort));
         let first_failure = factor.is_some() && premise.time_scale == bounds::PREMISE_TIME_SCALE;
-        candidates.raise(&measured_premise(&cert));
-        (premise, source) = raised_premise(&candidates, &premise, first_failure, || {
+        let margin = match near_miss {
+            Some(_) => NEAR_MISS_MARGIN,
+            None => MEASURED_MARGIN,
+        };
+        candidates.raise(&measured_premise(&cert, margin));
+        (premise, source) = raised_premise(&candidates, &premise, margin, first_failure, || {
             choose_scale(&t, &k, &candidates, experiment, o, &r)
         });
         // The plant saturates at the limit, so a commanded peak above it is not a failure
@@ -660,11 +694,12 @@ pub fn synthesize<G: GeneratedModel<N>, const N: usize>(
 fn raised_premise(
     candidates: &Candidates,
     premise: &DisturbanceBounds,
+    margin: f64,
     first_failure: bool,
     choose: impl FnOnce() -> Option<DisturbanceBounds>,
 ) -> (DisturbanceBounds, String) {
     let raised = candidates.at(premise.time_scale);
-    let mut source = format!("raised to the certificate's measured maxima x {MEASURED_MARGIN}");
+    let mut source = format!("raised to the certificate's measured maxima x {margin}");
     match first_failure
         .then(choose)
         .flatten()
@@ -747,9 +782,9 @@ fn certify_candidate<G: GeneratedModel<N>, const N: usize>(
 }
 
 /// The disturbance bounds a certificate measured at each premise time scale, times
-/// [`MEASURED_MARGIN`].
-fn measured_premise(cert: &Certificate) -> Vec<DisturbanceBounds> {
-    let margin = |v: &[f64]| v.iter().map(|v| v * MEASURED_MARGIN).collect();
+/// `margin` ([`MEASURED_MARGIN`] or [`NEAR_MISS_MARGIN`]).
+fn measured_premise(cert: &Certificate, margin: f64) -> Vec<DisturbanceBounds> {
+    let margin = |v: &[f64]| v.iter().map(|v| v * margin).collect();
     let m = &cert.measured;
     m.premise_by_scale
         .iter()
@@ -1130,6 +1165,12 @@ fn header<const N: usize>(
             "coordinate {} ({}): settling bound {:.4} s, region {:.3e}, reaching region carried by {:?}, exponents {:?}",
             c.index, c.name, c.solved.settling, c.solved.region, c.carrier, c.exponents
         ));
+        if let Some(s) = &c.stiffness {
+            h.push(format!(
+                "  sampled loop: slopes x control period {:.3} (sliding), {:.3} (K4), {:.3} (K_s); at most {SAMPLED_STIFFNESS}",
+                s.sliding, s.reaching, s.observer
+            ));
+        }
     }
     h.push(
         "Certified by the certificate file next to this one (verify certify re-runs it).".into(),

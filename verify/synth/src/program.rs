@@ -21,6 +21,10 @@
 //! `K_s·K₄·G ≥ χ/((1−ρ_v)(1−γ₀)(1−η_s))` or `K_s·L₁·G^{v₁} ≥ χP̄/((1−ρ_v)(1−γ₀)(1−η_s)^{v₁})`:
 //! a weighted geometric mean of positive linear forms bounded below, which is convex (a
 //! rotated cone `u² ≤ K_s·K₄`, then a power cone `u^{2/(2+v)}G^{v/(2+v)} ≥ C^{1/(2+v)}`).
+//!
+//! **Sampled loop** ([`Stiffness`]): with a control period `h`, the largest slopes of the
+//! loop's three first-order parts times `h` stay at most [`SAMPLED_STIFFNESS`]: three
+//! linear constraints in the gains (module docs of [`Stiffness`] give the decision).
 
 use super::conic::{combine, eval, Lin, Program, Term};
 use clarabel::solver::SolverStatus;
@@ -59,6 +63,82 @@ const GRID_RATIO: f64 = 1.15;
 /// Re-centring rounds.
 const MAX_ROUNDS: usize = 4;
 
+/// Largest slope × control period of any part of the loop that a synthesis for a sampled
+/// loop allows ([`Stiffness`]).
+pub const SAMPLED_STIFFNESS: f64 = 0.5;
+
+/// The largest slopes (1/s) of the three first-order parts of the loop, for one
+/// coordinate, over `|e| ≤ e_max`.
+///
+/// * `sliding`: of `F(e) = K₁e + K₂sig^{b₁}(e) + K₃Ξ₁(e)` (13)–(14), the right-hand side of
+///   the sliding motion `ė = −F(e)`: `K₁ + K₂b₁e_max^{b₁−1} + K₃·max(H₁, g₁ω_e^{g₁−1})`
+///   (`Ξ₁' = H₁ + H₂f_g` inside `|e| < ω_e` is largest at `e = 0` because `H₂ < 0` under
+///   `B₁ < 2(g₂−1)/π`; outside, `g₁|e|^{g₁−1}` is largest at `ω_e`).
+/// * `reaching`: `K₄`, the linear part of (18) (the `sig^{v₁}` term's slope is unbounded at
+///   `s = 0` in every fixed-time law: its sampled chatter is what the premise's jump covers).
+/// * `observer`: `K_s`, the linear part of (10).
+///
+/// **Decision.** A zero-order-hold loop with period `h` follows `ẋ = −λx` only while `λh`
+/// is well below 1: at `λh = 2` the explicit sample-and-hold update `x ← (1 − λh)x`
+/// oscillates without decay, and the hold's half-period delay and the q̈ estimate's filter
+/// lower that limit. The synthesis for a sampled loop therefore keeps every slope at most
+/// [`SAMPLED_STIFFNESS`]`/h` (0.5, i.e. a bandwidth of at most about 1/12 of the control
+/// rate, the usual rule for digital control). Measured on the paper robot (1 kHz hold,
+/// encoder 2π/2²⁰, q̈ estimate, 500 N·m, docs/bounds.md): gains with `λh = 2.8` in the
+/// sliding motion (`K₃ = 30.8`, `H₁ = 89.6`) lose the loop (the torque chatters at the
+/// control rate between the limits with `|e| ~ 10⁻⁶`, and the rate of `T` exceeds the
+/// premise 16×), the same gains at a 10 kHz hold hold the premise (0.78 of it), and with
+/// `K₃ = 10` (`λh = 0.9`) at 1 kHz they hold it too.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Stiffness {
+    /// Largest slope of the sliding motion's right-hand side (1/s).
+    pub sliding: f64,
+    /// `K₄` (1/s).
+    pub reaching: f64,
+    /// `K_s` (1/s).
+    pub observer: f64,
+}
+
+impl Stiffness {
+    /// The slopes of coordinate 0 of `g` over `|e| ≤ e_max`.
+    pub fn of(g: &PaperGains<1>, e_max: f64) -> Self {
+        let c = sliding_slope_coefficients(g, e_max);
+        let s = &g.surface;
+        Self {
+            sliding: c[0] * s.k1[0] + c[1] * s.k2[0] + c[2] * s.k3[0],
+            reaching: g.reaching.k4[0],
+            observer: g.observer.k_s[0],
+        }
+    }
+
+    /// Every slope times `h` (the dimensionless figures [`SAMPLED_STIFFNESS`] bounds).
+    pub fn times(&self, h: f64) -> Self {
+        Self {
+            sliding: self.sliding * h,
+            reaching: self.reaching * h,
+            observer: self.observer * h,
+        }
+    }
+
+    /// The largest of the three slopes.
+    pub fn largest(&self) -> f64 {
+        self.sliding.max(self.reaching).max(self.observer)
+    }
+}
+
+/// The coefficients of `K₁`, `K₂`, `K₃` in [`Stiffness::sliding`].
+fn sliding_slope_coefficients(g: &PaperGains<1>, e_max: f64) -> [f64; 3] {
+    let s = &g.surface;
+    let (b1, g1, omega) = (s.b1[0], s.g1[0], s.omega_e[0]);
+    let (h1, _) = fxt_control::laws::nftsm_surface::h1_h2(g1, s.g2[0], s.big_b1[0], omega);
+    let k2 = if b1 > 1.0 {
+        b1 * e_max.max(omega).powf(b1 - 1.0)
+    } else {
+        b1
+    };
+    [1.0, k2, h1.max(g1 * omega.powf(g1 - 1.0))]
+}
+
 /// The gain that carries the reaching region (which form of (34) the program uses).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 pub enum Carrier {
@@ -88,6 +168,9 @@ pub struct Problem {
     pub weights: [f64; 9],
     /// Box of every gain.
     pub gain_box: [f64; 2],
+    /// The sampled loop: control period `h` (s) and the largest `|e|` of the initial set;
+    /// `None` for the continuous-time ideal ([`Stiffness`]).
+    pub sampled: Option<(f64, f64)>,
 }
 
 /// A solution of one coordinate's program, confirmed by the true bounds.
@@ -240,6 +323,13 @@ impl Problem {
         (c.settling_bound, c.sliding_region)
     }
 
+    /// The sampled loop's slopes times the control period for gains `g` (`None` for the
+    /// continuous-time ideal).
+    pub fn stiffness(&self, g: &[f64; 9]) -> Option<Stiffness> {
+        self.sampled
+            .map(|(h, e_max)| Stiffness::of(&self.gains_of(g), e_max).times(h))
+    }
+
     /// The template with gains `g`.
     pub fn with_gains(&self, g: &[f64; 9]) -> PaperGains<1> {
         self.gains_of(g)
@@ -263,6 +353,14 @@ impl Problem {
         for j in 0..9 {
             pr.leq(vec![(z[j], -1.0)], -self.gain_box[0] / s[j]);
             pr.leq(vec![(z[j], 1.0)], (self.gain_box[1] / s[j]).min(TRUST));
+        }
+        if let Some((h, e_max)) = self.sampled {
+            // Sampled loop: every slope × h ≤ SAMPLED_STIFFNESS (Stiffness).
+            let c = sliding_slope_coefficients(t, e_max);
+            let lin = (0..3).map(|j| (z[SK1 + j], c[j] * s[SK1 + j])).collect();
+            pr.leq(lin, SAMPLED_STIFFNESS / h);
+            pr.leq(vec![(z[K4], s[K4])], SAMPLED_STIFFNESS / h);
+            pr.leq(vec![(z[KS], s[KS])], SAMPLED_STIFFNESS / h);
         }
         // Observer: direct system, forms (A12)-(A14).
         let o = &t.observer;
@@ -412,5 +510,74 @@ impl Problem {
             b.iterations = iterations;
         }
         best
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fxt_control::laws::nftsm_surface::Xi;
+
+    /// The gains of joint 2 that lost the paper robot's 1 kHz loop (docs/bounds.md).
+    fn lost_joint2() -> PaperGains<1> {
+        let mut g = fxt_sim::gains_file::resize::<3, 1>(&PaperGains::paper_table2());
+        let s = &mut g.surface;
+        (s.k1[0], s.k2[0], s.k3[0]) = (1e-3, 1.0345573189131436, 30.776204058307066);
+        (s.b1[0], s.g1[0], s.g2[0]) = (1.5, 0.55, 1.3);
+        (s.big_b1[0], s.omega_e[0]) = (0.5 * 2.0 * 0.3 / core::f64::consts::PI, 1e-3);
+        g.reaching.k4[0] = 31.888214210361195;
+        g.observer.k_s[0] = 2.6674504482019943;
+        g
+    }
+
+    /// The largest slope of `F(e) = K₁e + K₂sig^{b₁}(e) + K₃Ξ₁(e)` on a grid over
+    /// `|e| ≤ e_max` (and `e = 0`), by central differences of `Ξ₁`'s values (not its slope
+    /// formula).
+    fn numeric_sliding_slope(g: &PaperGains<1>, e_max: f64) -> f64 {
+        let s = &g.surface;
+        let xi = Xi::new(s.g1[0], s.g2[0], s.big_b1[0], s.omega_e[0]);
+        let f = |e: f64| {
+            s.k1[0] * e
+                + s.k2[0] * e.abs().powf(s.b1[0]) * e.signum()
+                + s.k3[0] * xi.value_and_slope(e).0
+        };
+        let n = 200_000;
+        (0..=n)
+            .map(|k| -e_max + 2.0 * e_max * k as f64 / n as f64)
+            .chain([0.0])
+            .map(|e| {
+                let d = 1e-15_f64.max(e.abs() * 1e-7);
+                (f(e + d) - f(e - d)) / (2.0 * d)
+            })
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn the_sliding_slope_is_the_largest_slope_of_the_sliding_motion() {
+        // Joint 2's lost gains: the slope is at the origin, K₃H₁ ≈ 30.78·89.55 ≈ 2 756 s⁻¹.
+        let g = lost_joint2();
+        let k = Stiffness::of(&g, 0.5);
+        let numeric = numeric_sliding_slope(&g, 0.5);
+        assert!(
+            (k.sliding - numeric).abs() <= 1e-3 * numeric,
+            "formula {} vs grid {numeric}",
+            k.sliding
+        );
+        assert!((k.sliding * 1e-3 - 2.757).abs() < 1e-3, "{}", k.sliding);
+        assert_eq!(
+            (k.reaching, k.observer),
+            (g.reaching.k4[0], g.observer.k_s[0])
+        );
+        // A set whose largest slope is at |e| = e_max (b₁ = 2, large K₂): the formula
+        // still bounds the grid's maximum from above and meets it.
+        let mut far = g;
+        (far.surface.k2[0], far.surface.b1[0], far.surface.k3[0]) = (4000.0, 2.0, 1.0);
+        let (k, numeric) = (Stiffness::of(&far, 0.5), numeric_sliding_slope(&far, 0.5));
+        assert!(
+            k.sliding >= numeric * (1.0 - 1e-6),
+            "{} < {numeric}",
+            k.sliding
+        );
+        assert!(k.sliding <= numeric * 1.05, "{} vs {numeric}", k.sliding);
     }
 }

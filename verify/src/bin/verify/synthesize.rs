@@ -141,6 +141,14 @@ fn render(r: &serde_json::Value) -> String {
                 "  coordinate {} ({}): settling bound {:.4} s, region {:.3e}, carrier {}, exponents {}",
                 c["index"], c["name"].as_str().unwrap_or(""), c["solved"]["settling"].as_f64().unwrap_or(f64::NAN), c["solved"]["region"].as_f64().unwrap_or(f64::NAN), c["carrier"], c["exponents"]
             );
+            if let Some(k) = c["stiffness"].as_object() {
+                let f = |key: &str| k[key].as_f64().unwrap_or(f64::NAN);
+                let _ = writeln!(
+                    s,
+                    "    sampled loop: slopes x control period {:.3} (sliding), {:.3} (K4), {:.3} (K_s)",
+                    f("sliding"), f("reaching"), f("observer")
+                );
+            }
         }
     }
     if let Some(c) = r["certificate"].as_object() {
