@@ -11,8 +11,9 @@
 //!   robot's 500 N·m on every coordinate, encoder quantization 2π/2²⁰, the controller's q̈
 //!   estimate, the initial box |e(0)| ≤ 0.5 rad, |q̇(0)| ≤ 0.1 rad/s — with the gains
 //!   synthesised for it (`tests/gains/paper_robot_flown.toml`, the command in its header),
-//!   to compare with `paper_robot/current` in one run; `paper_robot_flown/flown_dopri5`,
-//!   the same with the plant held by adaptive DOPRI5 steps (`simulation.integrator`).
+//!   the plant held by RK4 at 1e-4 s, to compare with `paper_robot/current` in one run;
+//!   `paper_robot_flown/flown_dopri5`, the same with the plant held by adaptive DOPRI5
+//!   steps (the sampled loop's default `simulation.integrator`).
 //! * `floating_7dof/current`, `floating_7dof/dt5e-4`: SPART's 7-DOF free-floating arm
 //!   (`angle_tolerance = 1e-5`), gains `tests/gains/floating_7dof_snapped.toml`
 //!   (`verify synthesize --budget 10 --accuracy 1e-3`), at the default step and at
@@ -51,10 +52,11 @@ const FLOWN_LOOP: &[&str] = &[
     "qd_box = 0.1",
 ];
 
-/// [`FLOWN_LOOP`] with the plant held by adaptive DOPRI5 steps instead of RK4 at 1e-4 s.
-fn flown_dopri5() -> Vec<&'static str> {
+/// [`FLOWN_LOOP`] with the plant held by `integrator` (`simulation.integrator` TOML line):
+/// RK4 at 1e-4 s or the adaptive DOPRI5 steps (the sampled loop's default).
+fn flown_with(integrator: &'static str) -> Vec<&'static str> {
     let mut lines = FLOWN_LOOP.to_vec();
-    lines.insert(1, "integrator = \"dopri5\"");
+    lines.insert(1, integrator);
     lines
 }
 
@@ -138,12 +140,12 @@ fn bench(c: &mut Criterion) {
         &[
             (
                 "flown",
-                scenario("paper_robot", FLOWN_LOOP),
+                scenario("paper_robot", &flown_with("integrator = \"rk4\"")),
                 sweep(2, Horizon::Bound, SweepOptions::default().settled_dt),
             ),
             (
                 "flown_dopri5",
-                scenario("paper_robot", &flown_dopri5()),
+                scenario("paper_robot", &flown_with("integrator = \"dopri5\"")),
                 sweep(2, Horizon::Bound, SweepOptions::default().settled_dt),
             ),
         ],

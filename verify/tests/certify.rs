@@ -825,6 +825,8 @@ fn cli_refuses_the_as_printed_surface_unless_simulation_only_is_allowed() {
 /// two certificates agree: the same verdict, failures and violations, the same settling,
 /// observer and reaching instants (on the 1 ms grid), and the margins that the premise and
 /// the accuracy are judged by within 1e-6 relative (docs/benchmarks.md gives 256 runs).
+/// DOPRI5 is the sampled loop's default, and its certificate re-runs the runs nearest the
+/// limits with RK4 at 1e-4 s.
 #[test]
 fn the_dopri5_hold_certifies_the_flown_loop_as_rk4_at_1e_4_does() {
     let gains =
@@ -841,7 +843,13 @@ fn the_dopri5_hold_certifies_the_flown_loop_as_rk4_at_1e_4_does() {
             ])
             .arg("--gains")
             .arg(&gains)
-            .args(["--set", &format!("simulation.integrator={integrator}")])
+            .args(match integrator {
+                "default" => vec![],
+                named => vec![
+                    "--set".to_string(),
+                    format!("simulation.integrator={named}"),
+                ],
+            })
             .output()
             .unwrap();
         serde_json::from_slice(&out.stdout)
@@ -851,6 +859,20 @@ fn the_dopri5_hold_certifies_the_flown_loop_as_rk4_at_1e_4_does() {
     assert_eq!(
         rk4["integrator_check"]["dt"], 1e-4,
         "the reference is RK4 at 1e-4 s"
+    );
+    let check = &dopri5["integrator_check"];
+    assert_eq!(check["sweep_integrator"], "dopri5");
+    assert_eq!(
+        check["dt"], 1e-4,
+        "DOPRI5's runs are re-run with RK4 at 1e-4 s"
+    );
+    assert!(!check["rechecked"].as_array().unwrap().is_empty());
+    assert_eq!(check["verdict_changed"].as_array().map(Vec::len), Some(0));
+    let default = run("default");
+    assert_eq!(default["integrator_check"]["sweep_integrator"], "dopri5");
+    assert_eq!(
+        default["runs"], dopri5["runs"],
+        "DOPRI5 is the sampled loop's default"
     );
     for key in ["ok", "proof", "failures"] {
         assert_eq!(rk4[key], dopri5[key], "{key}");

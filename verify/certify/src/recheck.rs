@@ -17,6 +17,10 @@
 //! long enough, or a [`fxt_sim::sim::CoarseGuard`] limit sent it back to the fine step for
 //! good) already is its fine-step result and is not re-run.
 //!
+//! With the sampled loop's default DOPRI5 hold (`fxt_sim::scenario::SimulationSpec::integrator_kind`)
+//! the same runs are re-run with RK4 at the scenario's `dt` throughout, the reference the
+//! hold was measured against, and every picked run is re-run.
+//!
 //! Shards do not recheck; [`super::merge`] rechecks the merged runs, so a merged
 //! certificate equals the single-process one.
 
@@ -31,7 +35,11 @@ use serde::{Deserialize, Serialize};
 /// `integrator_check` in a certificate.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct IntegratorCheck {
-    /// The fine RK4 step (s): the scenario's `dt`.
+    /// The sweep's integrator: `rk4` (with the coarse settled step) or `dopri5` (the
+    /// sampled loop's adaptive hold).
+    #[serde(default = "rk4")]
+    pub sweep_integrator: String,
+    /// The fine RK4 step (s) of the re-runs: the scenario's `dt`.
     pub dt: f64,
     /// The settled-phase step of the sweep (s), if any.
     pub settled_dt: Option<f64>,
@@ -46,6 +54,10 @@ pub struct IntegratorCheck {
     pub max_change: Vec<(String, f64)>,
     /// Rechecked samples whose verdict changed (violating at one step and not the other).
     pub verdict_changed: Vec<usize>,
+}
+
+fn rk4() -> String {
+    "rk4".into()
 }
 
 /// The indices into `runs` to recheck: every run that violates (so that the coarse step
@@ -84,27 +96,30 @@ pub fn recheck<G: GeneratedModel<N>, const N: usize>(
     judge: &Judge,
     runs: &mut [RunResult],
 ) -> IntegratorCheck {
-    let dt = match experiment.config.integrator {
-        fxt_sim::sim::Integrator::Rk4 { dt } => dt,
-        fxt_sim::sim::Integrator::Dopri5(_) => f64::NAN,
+    use fxt_sim::sim::Integrator;
+    let (dt, adaptive) = match experiment.config.integrator {
+        Integrator::Rk4 { dt } => (dt, false),
+        Integrator::Dopri5(_) => (experiment.scenario.simulation.dt, true),
     };
     let mut check = IntegratorCheck {
+        sweep_integrator: if adaptive { "dopri5" } else { "rk4" }.into(),
         dt,
-        settled_dt: o.settled_dt,
+        settled_dt: o.settled_dt.filter(|_| !adaptive),
         rechecked: Vec::new(),
         fine_in_sweep: Vec::new(),
         max_change: MARGINS.iter().map(|m| (m.to_string(), 0.0)).collect(),
         verdict_changed: Vec::new(),
     };
-    if o.settled_dt.is_none() {
+    if o.settled_dt.is_none() && !adaptive {
         return check;
     }
     let mut fine = experiment.clone();
     fine.config.settled_dt = None;
+    fine.config.integrator = Integrator::Rk4 { dt };
     // The re-runs are independent: in parallel, then compared in the order picked.
     let (picked, already_fine): (Vec<usize>, Vec<usize>) = closest_to_limits(runs, judge)
         .into_iter()
-        .partition(|&i| runs[i].coarse_from.is_some());
+        .partition(|&i| adaptive || runs[i].coarse_from.is_some());
     check.fine_in_sweep = already_fine.iter().map(|&i| runs[i].sample.index).collect();
     let redone: Vec<RunResult> = picked
         .par_iter()

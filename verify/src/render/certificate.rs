@@ -127,10 +127,17 @@ fn write_integrator_check(s: &mut String, ic: &IntegratorCheck) {
         .collect();
     let _ = writeln!(
         s,
-        "  integrator: RK4 dt {:e} s{}; runs {:?} re-run at dt throughout{}, margin change (of the limit): {}{}",
-        ic.dt,
-        ic.settled_dt
-            .map_or(String::new(), |h| format!(", {h:e} s once in the regions")),
+        "  integrator: {}; runs {:?} re-run with RK4 at dt throughout{}, margin change (of the limit): {}{}",
+        if ic.sweep_integrator == "dopri5" {
+            format!("DOPRI5 hold between samples, reference RK4 dt {:e} s", ic.dt)
+        } else {
+            format!(
+                "RK4 dt {:e} s{}",
+                ic.dt,
+                ic.settled_dt
+                    .map_or(String::new(), |h| format!(", {h:e} s once in the regions"))
+            )
+        },
         ic.rechecked,
         if ic.fine_in_sweep.is_empty() {
             String::new()

@@ -135,7 +135,7 @@ impl Scenario {
     pub fn sim_config(&self, record: bool) -> SimConfig {
         let s = &self.simulation;
         let d = Dopri5Options::default();
-        let integrator = match s.integrator {
+        let integrator = match s.integrator_kind() {
             IntegratorKind::Rk4 => Integrator::Rk4 { dt: s.dt },
             IntegratorKind::Dopri5 => Integrator::Dopri5(Dopri5Options {
                 rtol: s.rtol.unwrap_or(d.rtol),
@@ -199,8 +199,8 @@ fn positive(file: &str, field: &str, v: f64) -> Result<(), ScenarioError> {
     }
 }
 
-/// Checks `[simulation]`: step, rate, tolerances, divergence bounds, and that a fixed
-/// step divides the sample period in sampled mode.
+/// Checks `[simulation]`: step, rate, tolerances, divergence bounds, and that the RK4 step
+/// `dt` divides the sample period in sampled mode (the DOPRI5 hold's reference step).
 fn validate_simulation(file: &str, s: &SimulationSpec, duration: f64) -> Result<(), ScenarioError> {
     positive(file, "simulation.dt", s.dt)?;
     if s.dt > duration {
@@ -208,7 +208,7 @@ fn validate_simulation(file: &str, s: &SimulationSpec, duration: f64) -> Result<
     }
     positive(file, "simulation.rate_hz", s.rate_hz)?;
     let steps = crate::sim::MAX_STEPS;
-    if s.integrator == IntegratorKind::Rk4 && duration / s.dt > steps {
+    if s.integrator_kind() == IntegratorKind::Rk4 && duration / s.dt > steps {
         let why = format!(
             "gives {:e} steps over duration = {duration} s; at most {steps:e} (sim::MAX_STEPS)",
             duration / s.dt
@@ -234,7 +234,8 @@ fn validate_simulation(file: &str, s: &SimulationSpec, duration: f64) -> Result<
             positive(file, f, v)?;
         }
     }
-    if s.mode == ModeKind::Sampled && s.integrator == IntegratorKind::Rk4 {
+    // Also under the DOPRI5 hold: a certificate re-runs its nearest runs with RK4 at `dt`.
+    if s.mode == ModeKind::Sampled {
         let n = (1.0 / (s.rate_hz * s.dt)).round();
         if n < 1.0 || (n * s.dt * s.rate_hz - 1.0).abs() > 1e-9 {
             return invalid(

@@ -506,11 +506,10 @@ impl Default for UncertaintySpec {
 }
 
 /// Integrator.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum IntegratorKind {
     /// Fixed-step RK4.
-    #[default]
     Rk4,
     /// Adaptive Dormand–Prince 5(4).
     Dopri5,
@@ -531,9 +530,9 @@ pub enum ModeKind {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SimulationSpec {
-    /// Integrator.
-    #[serde(default)]
-    pub integrator: IntegratorKind,
+    /// Integrator; `None`: [`SimulationSpec::integrator_kind`]'s default for the mode.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub integrator: Option<IntegratorKind>,
     /// RK4 step (s).
     #[serde(default = "default_dt")]
     pub dt: f64,
@@ -572,6 +571,29 @@ pub struct SimulationSpec {
     pub max_abs_tau: Option<f64>,
 }
 
+impl SimulationSpec {
+    /// The integrator: the one named, else RK4 at `dt` for the continuous-time loop and
+    /// adaptive DOPRI5 for the sampled loop.
+    ///
+    /// **Decision: DOPRI5 holds the plant between control samples by default.** In the
+    /// sampled loop the torque is constant over a sample, so the plant's ODE is smooth
+    /// there and an error-controlled step covers it in a few steps where RK4 at `dt` takes
+    /// `1/(rate·dt)` (10 at 1 kHz and 1e-4 s). On the paper robot's flown loop the
+    /// certificate of 256 runs is the same with either (same verdicts, failures and
+    /// instants, margins within 4.7e-8 relative) and the sweep 2.9× faster
+    /// (`the_dopri5_hold_certifies_the_flown_loop_as_rk4_at_1e_4_does`, docs/benchmarks.md).
+    /// A certificate re-runs its runs closest to each limit with RK4 at `dt` throughout, and
+    /// reports the change. The continuous-time loop keeps RK4: there the controller is
+    /// evaluated at every stage, and the adaptive step would change the closed loop it
+    /// samples.
+    pub fn integrator_kind(&self) -> IntegratorKind {
+        self.integrator.unwrap_or(match self.mode {
+            ModeKind::Continuous => IntegratorKind::Rk4,
+            ModeKind::Sampled => IntegratorKind::Dopri5,
+        })
+    }
+}
+
 fn default_dt() -> f64 {
     1e-4
 }
@@ -585,7 +607,7 @@ fn default_record() -> f64 {
 impl Default for SimulationSpec {
     fn default() -> Self {
         Self {
-            integrator: IntegratorKind::Rk4,
+            integrator: None,
             dt: default_dt(),
             rtol: None,
             atol: None,

@@ -222,7 +222,7 @@ pub fn simulate_command(args: &SimulateArgs) -> Result<(), RunError> {
             sc.model,
             sc.duration,
             run_mode_label(&sc),
-            sc.simulation.integrator
+            sc.simulation.integrator_kind()
         );
         println!("  coordinates: {}", run.coordinates.join(", "));
         print!("{}", format_metrics(&run.metrics));
