@@ -35,7 +35,7 @@
 //! nominal_factor_range = [0.7, 1.0]   # certificates sample the factor from here
 //! plant_params = { link1_mass = 4.4 }   # URDF numbers of the true plant
 //! [simulation]
-//! integrator = "rk4"          # rk4 | dopri5
+//! integrator = "rk4"          # rk4 | dopri5 (default: rk4 continuous, dopri5 sampled)
 //! dt = 1e-4
 //! mode = "continuous"         # continuous | sampled (ZOH at rate_hz)
 //!
